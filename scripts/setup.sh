@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs the Debian packages swarmcap needs to build and test. Idempotent:
+# only what is missing is installed. Run as root (or with sudo available).
+set -euo pipefail
+PACKAGES=(
+  cmake ninja-build g++ pkg-config
+  libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtbb-dev
+  libtomlplusplus-dev libgtest-dev libbenchmark-dev
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all packages present"
+  exit 0
+fi
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "setup: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

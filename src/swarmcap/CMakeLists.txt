@@ -1,0 +1,17 @@
+# Modules, lowest layer first: a module links only modules listed before it.
+#   util -> geometry -> camera, body -> io -> (synth, likelihood, optim, track, eval) -> exe
+foreach(_m util geometry camera body io)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_m}/CMakeLists.txt)
+    add_subdirectory(${_m})
+  endif()
+endforeach()
+
+# The umbrella target.
+add_library(swarmcap_all INTERFACE)
+get_property(_modules GLOBAL PROPERTY SWARMCAP_MODULES)
+target_link_libraries(swarmcap_all INTERFACE ${_modules})
+add_library(swarmcap::swarmcap ALIAS swarmcap_all)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/exe/CMakeLists.txt)
+  add_subdirectory(exe)
+endif()

@@ -1,0 +1,1 @@
+swarmcap_module(body DEPS geometry util LIBS nlohmann_json::nlohmann_json)

@@ -1,0 +1,1 @@
+swarmcap_module(geometry DEPS util LIBS Eigen3::Eigen)

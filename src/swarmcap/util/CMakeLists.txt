@@ -1,0 +1,1 @@
+swarmcap_module(util LIBS fmt::fmt)

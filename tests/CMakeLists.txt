@@ -1,0 +1,1 @@
+# Integration tests live here; unit tests sit next to the code.
