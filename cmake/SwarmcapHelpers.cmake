@@ -1,7 +1,8 @@
 # Helpers that make the build graph follow the module layering:
 # a module links only the modules below it (listed in DEPS).
 
-set(SWARMCAP_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+# -Wno-restrict: GCC 12 reports false positives inside libstdc++ string code (GCC bug 105329).
+set(SWARMCAP_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-restrict)
 if(SWARMCAP_WERROR)
   list(APPEND SWARMCAP_WARNING_FLAGS -Werror)
 endif()

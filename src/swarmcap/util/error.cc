@@ -2,15 +2,25 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <string_view>
 
 namespace swarmcap {
 namespace {
 std::string Format(const SourceLocation& where, const std::string& message) {
-  std::string out = where.file.empty() ? std::string("<input>") : where.file;
-  if (where.line > 0) out += ":" + std::to_string(where.line);
-  out += ": ";
-  if (!where.field.empty()) out += "field '" + where.field + "': ";
-  out += message;
+  std::string out;
+  out.reserve(where.file.size() + where.field.size() + message.size() + 32);
+  out.append(where.file.empty() ? std::string_view("<input>") : std::string_view(where.file));
+  if (where.line > 0) {
+    out.push_back(':');
+    out.append(std::to_string(where.line));
+  }
+  out.append(": ");
+  if (!where.field.empty()) {
+    out.append("field '");
+    out.append(where.field);
+    out.append("': ");
+  }
+  out.append(message);
   return out;
 }
 }  // namespace

@@ -1,0 +1,371 @@
+#include "swarmcap/camera/calibration_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/camera/calibration_internal.h"
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/text.h"
+
+namespace swarmcap {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const char* CalibrationFormatName(CalibrationFormat format) {
+  switch (format) {
+    case CalibrationFormat::kSwarmcapJson: return "swarmcap cameras.json";
+    case CalibrationFormat::kEasyMocapYaml: return "EasyMocap intri.yml/extri.yml";
+    case CalibrationFormat::kPose2SimToml: return "Pose2Sim/anipose TOML";
+    case CalibrationFormat::kQualisysQca: return "Qualisys QCA";
+  }
+  return "?";
+}
+
+Eigen::Matrix3d RodriguesToMatrix(const Eigen::Vector3d& rvec) {
+  const double angle = rvec.norm();
+  if (!(angle > 0.0)) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, rvec / angle).toRotationMatrix();
+}
+
+Eigen::Vector3d MatrixToRodrigues(const Eigen::Matrix3d& rotation) {
+  const Eigen::AngleAxisd aa(rotation);
+  return aa.angle() * aa.axis();
+}
+
+namespace internal {
+
+Eigen::Matrix3d NearestRotation(const Eigen::Matrix3d& m) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+void ValidateRig(const Rig& rig, const std::string& file,
+                 const std::function<std::string(int, const std::string&)>& field_of,
+                 const std::function<int(int)>& line_of) {
+  if (rig.cameras.empty()) throw InputError(file, 0, "", "no cameras in the calibration");
+  std::set<std::string> names;
+  for (int i = 0; i < rig.num_cameras(); ++i) {
+    const Camera& c = rig.cameras[i];
+    std::string error, field;
+    if (!c.IsValid(&error, &field)) {
+      throw InputError(file, line_of(i), field_of(i, field),
+                       fmt::format("camera {} ('{}'): {}", i, c.name, error));
+    }
+    if (!names.insert(c.name).second) {
+      throw InputError(file, line_of(i), field_of(i, "name"),
+                       fmt::format("camera {}: the name '{}' is used twice", i, c.name));
+    }
+  }
+}
+
+}  // namespace internal
+
+// ---------------------------------------------------------------------------
+// cameras.json
+
+namespace {
+
+class JsonReader {
+ public:
+  explicit JsonReader(const std::string& file) : file_(file) {}
+
+  [[noreturn]] void Fail(const std::string& path, const std::string& message) const {
+    throw InputError(file_, 0, path, message);
+  }
+
+  // `who` ("camera 2 ('c2')") prefixes the messages when given.
+  const json& Require(const json& object, const std::string& path, const char* key,
+                      const std::string& who = "") const {
+    const std::string child = path.empty() ? std::string(key) : path + "." + key;
+    if (!object.is_object()) Fail(path, Who(who) + "expected an object");
+    const auto it = object.find(key);
+    if (it == object.end()) Fail(child, Who(who) + "missing");
+    return *it;
+  }
+
+  static std::string Who(const std::string& who) { return who.empty() ? who : who + ": "; }
+
+  static std::string TypeName(const json& v) {
+    return v.is_null() ? "null" : std::string(v.type_name());
+  }
+
+  double Number(const json& v, const std::string& path, const std::string& who = "") const {
+    if (!v.is_number()) Fail(path, Who(who) + "expected a number, got " + TypeName(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) Fail(path, Who(who) + "expected a finite number");
+    return x;
+  }
+
+  int PositiveInt(const json& v, const std::string& path, const std::string& who) const {
+    const double x = Number(v, path, who);
+    if (x != std::floor(x) || x < 1 || x > 1e6) {
+      Fail(path, fmt::format("{}expected a positive integer, got {}", Who(who), v.dump()));
+    }
+    return static_cast<int>(x);
+  }
+
+  std::vector<double> Numbers(const json& v, const std::string& path, size_t n,
+                              const std::string& who) const {
+    if (!v.is_array()) Fail(path, fmt::format("{}: expected an array of {} numbers, got {}", who, n, TypeName(v)));
+    if (v.size() != n) {
+      Fail(path, fmt::format("{}: expected {} numbers, got {}", who, n, v.size()));
+    }
+    std::vector<double> out(n);
+    for (size_t k = 0; k < n; ++k) out[k] = Number(v[k], fmt::format("{}[{}]", path, k), who);
+    return out;
+  }
+
+ private:
+  std::string file_;
+};
+
+// 1-based line of a byte offset.
+int LineOfByte(const std::string& text, size_t byte) {
+  byte = std::min(byte, text.size());
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n'));
+}
+
+}  // namespace
+
+Rig ParseCamerasJson(const std::string& text, const std::string& file) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string message = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
+    if (const size_t p = message.find("] "); p != std::string::npos) message = message.substr(p + 2);
+    throw InputError(file, LineOfByte(text, e.byte > 0 ? e.byte - 1 : 0), "",
+                     "invalid JSON: " + message);
+  }
+  const JsonReader r(file);
+  if (!root.is_object()) r.Fail("", "expected a JSON object at the top level");
+  const json& format = r.Require(root, "", "format");
+  if (!format.is_string() || format.get<std::string>() != "swarmcap-cameras") {
+    r.Fail("format", fmt::format("expected \"swarmcap-cameras\", got {}", format.dump()));
+  }
+  const json& version = r.Require(root, "", "version");
+  if (!version.is_number_integer() || version.get<long>() != 1) {
+    r.Fail("version", fmt::format("expected 1 (the only version), got {}", version.dump()));
+  }
+  if (const auto units = root.find("units"); units != root.end()) {
+    if (!units->is_string() || (*units != "metres" && *units != "meters")) {
+      r.Fail("units", fmt::format("expected \"metres\", got {}", units->dump()));
+    }
+  }
+  const json& cameras = r.Require(root, "", "cameras");
+  if (!cameras.is_array()) r.Fail("cameras", "expected an array of cameras");
+  if (cameras.empty()) r.Fail("cameras", "no cameras");
+  Rig rig;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const std::string path = fmt::format("cameras[{}]", i);
+    const json& jc = cameras[i];
+    if (!jc.is_object()) r.Fail(path, "expected an object");
+    Camera c;
+    const json& name = r.Require(jc, path, "name");
+    if (!name.is_string() || name.get<std::string>().empty()) {
+      r.Fail(path + ".name", "expected a non-empty string, got " + name.dump());
+    }
+    c.name = name.get<std::string>();
+    const std::string who = fmt::format("camera {} ('{}')", i, c.name);
+    c.width = r.PositiveInt(r.Require(jc, path, "width", who), path + ".width", who);
+    c.height = r.PositiveInt(r.Require(jc, path, "height", who), path + ".height", who);
+    const auto k = r.Numbers(r.Require(jc, path, "K", who), path + ".K", 9, who);
+    const auto d = r.Numbers(r.Require(jc, path, "dist", who), path + ".dist", 5, who);
+    const auto rot = r.Numbers(r.Require(jc, path, "R", who), path + ".R", 9, who);
+    const auto t = r.Numbers(r.Require(jc, path, "t", who), path + ".t", 3, who);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        c.K(a, b) = k[3 * a + b];
+        c.R(a, b) = rot[3 * a + b];
+      }
+      c.t(a) = t[a];
+    }
+    for (int a = 0; a < 5; ++a) c.dist[a] = d[a];
+    rig.cameras.push_back(std::move(c));
+  }
+  internal::ValidateRig(
+      rig, file, [](int i, const std::string& f) { return fmt::format("cameras[{}].{}", i, f); },
+      [](int) { return 0; });
+  return rig;
+}
+
+Rig ReadCamerasJson(const std::string& path) { return ParseCamerasJson(ReadFileToString(path), path); }
+
+namespace {
+
+std::string JsonNumber(double x) { return json(x).dump(); }
+
+template <typename Matrix>
+std::string JsonArray(const Matrix& m) {
+  std::string out = "[";
+  for (Eigen::Index a = 0; a < m.rows(); ++a) {
+    for (Eigen::Index b = 0; b < m.cols(); ++b) {
+      if (a || b) out += ", ";
+      out += JsonNumber(m(a, b));
+    }
+  }
+  return out + "]";
+}
+
+}  // namespace
+
+std::string CamerasJsonToString(const Rig& rig) {
+  internal::ValidateRig(
+      rig, "", [](int i, const std::string& f) { return fmt::format("cameras[{}].{}", i, f); },
+      [](int) { return 0; });
+  std::string out = "{\n  \"format\": \"swarmcap-cameras\",\n  \"version\": 1,\n";
+  out += "  \"units\": \"metres\",\n  \"cameras\": [\n";
+  for (int i = 0; i < rig.num_cameras(); ++i) {
+    const Camera& c = rig.cameras[i];
+    out += "    {\n";
+    out += fmt::format("      \"name\": {},\n", json(c.name).dump());
+    out += fmt::format("      \"width\": {},\n      \"height\": {},\n", c.width, c.height);
+    out += fmt::format("      \"K\": {},\n", JsonArray(c.K));
+    out += fmt::format("      \"dist\": {},\n", JsonArray(c.dist.transpose()));
+    out += fmt::format("      \"R\": {},\n", JsonArray(c.R));
+    out += fmt::format("      \"t\": {}\n", JsonArray(c.t.transpose()));
+    out += i + 1 < rig.num_cameras() ? "    },\n" : "    }\n";
+  }
+  out += "  ]\n}\n";
+  return out;
+}
+
+void WriteCamerasJson(const Rig& rig, const std::string& path) {
+  std::string contents;
+  try {
+    contents = CamerasJsonToString(rig);
+  } catch (const InputError& e) {
+    throw InputError(path, 0, e.where().field, e.message());
+  }
+  WriteFileAtomically(path, contents);
+}
+
+// ---------------------------------------------------------------------------
+// Dispatch
+
+namespace {
+
+bool EndsWith(std::string_view s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
+}
+
+// The partner of intri.yml / extri.yml: the same extension first, then the
+// other one.
+std::string Partner(const fs::path& file, const std::string& stem) {
+  const fs::path dir = file.parent_path();
+  const std::string ext = file.extension().string();
+  for (const std::string& e : {ext, std::string(".yml"), std::string(".yaml")}) {
+    const fs::path p = dir / (stem + e);
+    if (fs::exists(p)) return p.string();
+  }
+  return (dir / (stem + ext)).string();
+}
+
+std::string FirstNonBlank(const std::string& text) {
+  size_t p = 0;
+  while (p < text.size()) {
+    const size_t end = text.find('\n', p);
+    std::string_view line = Trim(std::string_view(text).substr(p, end == std::string::npos ? std::string::npos : end - p));
+    if (!line.empty() && line[0] != '#') return std::string(line);
+    if (end == std::string::npos) break;
+    p = end + 1;
+  }
+  return "";
+}
+
+Rig ReadFile(const std::string& path, CalibrationFormat* format) {
+  const fs::path p(path);
+  const std::string name = ToLower(p.filename().string());
+  auto set = [&](CalibrationFormat f) {
+    if (format) *format = f;
+  };
+  if (EndsWith(name, ".json")) {
+    set(CalibrationFormat::kSwarmcapJson);
+    return ReadCamerasJson(path);
+  }
+  if (EndsWith(name, ".toml")) {
+    set(CalibrationFormat::kPose2SimToml);
+    return ReadPose2SimToml(path);
+  }
+  if (EndsWith(name, ".qca") || EndsWith(name, ".qca.txt") || EndsWith(name, ".xml")) {
+    set(CalibrationFormat::kQualisysQca);
+    return ReadQualisysQca(path);
+  }
+  const std::string stem = ToLower(p.stem().string());
+  if (EndsWith(name, ".yml") || EndsWith(name, ".yaml")) {
+    set(CalibrationFormat::kEasyMocapYaml);
+    if (stem == "intri") return ReadEasyMocapCalibration(path, Partner(p, "extri"));
+    if (stem == "extri") return ReadEasyMocapCalibration(Partner(p, "intri"), path);
+    throw InputError(path, 0, "",
+                     "an OpenCV YAML calibration must be the pair intri.yml + extri.yml "
+                     "(name the files so, or pass their folder)");
+  }
+  // Unknown name: look at the content.
+  const std::string text = ReadFileToString(path);
+  const std::string first = FirstNonBlank(text);
+  if (StartsWith(first, "{")) {
+    set(CalibrationFormat::kSwarmcapJson);
+    return ParseCamerasJson(text, path);
+  }
+  if (StartsWith(first, "<")) {
+    set(CalibrationFormat::kQualisysQca);
+    return ParseQualisysQca(text, path);
+  }
+  if (StartsWith(first, "[")) {
+    set(CalibrationFormat::kPose2SimToml);
+    return ParsePose2SimToml(text, path);
+  }
+  throw InputError(path, 0, "",
+                   "unknown calibration format: expected cameras.json, intri.yml + extri.yml, "
+                   "a Pose2Sim .toml or a Qualisys .qca.txt");
+}
+
+}  // namespace
+
+Rig ReadCalibration(const std::string& path, CalibrationFormat* format) {
+  std::error_code ec;
+  if (!fs::is_directory(path, ec)) {
+    if (!fs::exists(path, ec)) throw InputError(path, 0, "", "no such file or folder");
+    return ReadFile(path, format);
+  }
+  const fs::path dir(path);
+  if (fs::exists(dir / "cameras.json")) return ReadFile((dir / "cameras.json").string(), format);
+  for (const char* ext : {".yml", ".yaml"}) {
+    if (fs::exists(dir / (std::string("intri") + ext)) ||
+        fs::exists(dir / (std::string("extri") + ext))) {
+      return ReadFile((dir / (std::string("intri") + ext)).string(), format);
+    }
+  }
+  std::vector<std::string> toml, qca;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = ToLower(entry.path().filename().string());
+    if (EndsWith(name, ".toml")) toml.push_back(entry.path().string());
+    if (EndsWith(name, ".qca") || EndsWith(name, ".qca.txt")) qca.push_back(entry.path().string());
+  }
+  for (const auto* list : {&toml, &qca}) {
+    if (list->size() == 1) return ReadFile(list->front(), format);
+    if (list->size() > 1) {
+      throw InputError(path, 0, "",
+                       fmt::format("{} candidate calibration files ({}, {}, ...): name one", list->size(),
+                                   fs::path((*list)[0]).filename().string(),
+                                   fs::path((*list)[1]).filename().string()));
+    }
+  }
+  throw InputError(path, 0, "",
+                   "no calibration in this folder: expected cameras.json, intri.yml + extri.yml, "
+                   "one *.toml or one *.qca.txt");
+}
+
+}  // namespace swarmcap

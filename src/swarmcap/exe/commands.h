@@ -1,0 +1,17 @@
+// The command-line tool: one Add<Verb>Command() per sub-command. Each
+// registers its options on the CLI11 app and a callback that does the work.
+// Only this layer parses arguments; main() maps exceptions to exit codes:
+//   0 ok, 1 other failure, 2 usage error, 3 bad input file.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace swarmcap::exe {
+
+void AddInfoCommand(CLI::App& app);
+void AddSynthCommand(CLI::App& app);
+void AddFitCommand(CLI::App& app);
+void AddEvalCommand(CLI::App& app);
+void AddDemoCommand(CLI::App& app);
+
+}  // namespace swarmcap::exe

@@ -1,0 +1,49 @@
+// swarmcap demo: the whole pipeline on the built-in walk, no files needed.
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "swarmcap/exe/commands.h"
+#include "swarmcap/exe/pipeline.h"
+
+namespace swarmcap::exe {
+
+void AddDemoCommand(CLI::App& app) {
+  struct Args {
+    std::string out = "demo_out";
+    std::string motion = "builtin:walk";
+    uint64_t seed = 1;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "demo", "End to end on a built-in motion: synth -> fit (oracle floor) -> eval; writes DIR/take, DIR/fit");
+  cmd->add_option("--out", a->out, "output folder")->capture_default_str();
+  cmd->add_option("--motion", a->motion, "motion (builtin:NAME or a clip)")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  cmd->callback([a] {
+    std::filesystem::create_directories(a->out);
+    const std::string take_dir = a->out + "/take";
+    const std::string fit_dir = a->out + "/fit";
+    SynthOptions o;
+    o.motion = a->motion;
+    o.seed = a->seed;
+    o.detection_rate = 0.95;
+    o.false_positives_pct = 10;
+    o.noise_px = 0.5;
+    fmt::print("== synth: {} at 25 fps, 4 of 16 ring views, DR {:g}, FP {:g}%, pixel noise {:g} px\n", o.motion,
+               o.detection_rate, o.false_positives_pct, o.noise_px);
+    SynthToFolder(o, take_dir, false);
+    fmt::print("== fit: 45-DOF model fitted to the truth markers (the oracle floor)\n");
+    const FitReport r = FitToFolder(take_dir, fit_dir, "");
+    fmt::print("== eval of the fit against truth:\n{}", EvalResultToText(r.eval));
+    fmt::print("oracle floor: mean {:.2f} mm, max over frames {:.2f} mm, {:.3f} ms per frame (median)\n",
+               r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
+    fmt::print("files: {}/ (take.json cameras.json detections.csv truth.csv subject.bvh), {}/ (poses.csv "
+               "markers.csv frames.csv summary.json)\n",
+               take_dir, fit_dir);
+  });
+}
+
+}  // namespace swarmcap::exe

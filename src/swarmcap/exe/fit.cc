@@ -1,0 +1,48 @@
+// swarmcap fit: the oracle floor (the model fitted to the truth markers).
+#include <memory>
+#include <string>
+
+#include <cstdio>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/exe/commands.h"
+#include "swarmcap/exe/pipeline.h"
+
+namespace swarmcap::exe {
+
+void AddFitCommand(CLI::App& app) {
+  struct Args {
+    std::string take, out, mapping;
+    std::string lock_rule = "clip-mean";
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "fit", "Fit the 45-DOF model to the ground-truth markers of every frame: the oracle floor");
+  cmd->add_option("--take", a->take, "take folder (with truth.csv)")->required();
+  cmd->add_option("--out", a->out, "output folder (poses.csv, markers.csv, frames.csv, summary.json)")->required();
+  cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
+  cmd->add_option("--lock-rule", a->lock_rule,
+                  "joints the model does not move: clip-mean (at the subject's calibration pose) or rest (zero)")
+      ->check(CLI::IsMember({"clip-mean", "rest"}))
+      ->capture_default_str();
+  cmd->add_flag("--json", a->json, "print the fit's evaluation as JSON");
+  cmd->callback([a] {
+    const FitReport r =
+        FitToFolder(a->take, a->out, a->mapping, a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean);
+    if (a->json) {
+      nlohmann::json j = EvalResultToJson(r.eval);
+      j["max_frame_mean_mm"] = MaxFrameError(r.eval);
+      j["median_ms"] = r.median_ms;
+      j["lock_rule"] = a->lock_rule;
+      std::printf("%s\n", j.dump(2).c_str());
+      return;
+    }
+    fmt::print("oracle floor of {}: {} frames, mean {:.2f} mm, max over frames {:.2f} mm (median {:.3f} ms/frame)\n",
+               a->take, r.frames, r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
+  });
+}
+
+}  // namespace swarmcap::exe

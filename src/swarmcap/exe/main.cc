@@ -1,0 +1,52 @@
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "swarmcap/exe/commands.h"
+#include "swarmcap/util/error.h"
+
+namespace {
+constexpr int kExitOk = 0;
+constexpr int kExitOther = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitBadInput = 3;
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "swarmcap: marker-based human motion capture from calibrated multi-view 2D "
+      "marker detections (annealed PSO with search-space partitioning).\n"
+      "Units: metres and radians inside; millimetres in reports.\n"
+      "Exit codes: 0 ok, 1 other failure, 2 usage error, 3 bad input file."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("swarmcap 0.1.0"));
+  swarmcap::exe::AddInfoCommand(app);
+  swarmcap::exe::AddSynthCommand(app);
+  swarmcap::exe::AddFitCommand(app);
+  swarmcap::exe::AddEvalCommand(app);
+  swarmcap::exe::AddDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  } catch (const swarmcap::UsageError& e) {
+    std::fprintf(stderr, "swarmcap: usage error: %s\n", e.what());
+    return kExitUsage;
+  } catch (const swarmcap::InputError& e) {
+    std::fprintf(stderr, "swarmcap: bad input: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "swarmcap: error: %s\n", e.what());
+    return kExitOther;
+  }
+  return kExitOk;
+}

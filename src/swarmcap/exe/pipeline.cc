@@ -1,0 +1,77 @@
+#include "swarmcap/exe/pipeline.h"
+
+#include <algorithm>
+
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+
+#include "swarmcap/track/oracle_fit.h"
+
+namespace swarmcap::exe {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double MaxFrameError(const EvalResult& r) {
+  double m = 0.0;
+  for (const FrameEval& f : r.per_frame) {
+    if (f.mean_mm > m) m = f.mean_mm;
+  }
+  return m;
+}
+
+SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_dir, bool quiet) {
+  SynthSummary s;
+  const Take take = Synthesize(options, &s);
+  WriteTake(take, out_dir);
+  if (!quiet) {
+    fmt::print("take {}: {} frames at {:g} fps, {} views ({}), seed {}\n", out_dir, s.frames, options.fps,
+               s.views, fmt::format("{}", fmt::join(take.info.views, ",")), options.seed);
+    fmt::print("  source {} ({}), joint mapping {}\n", take.info.source["clip"].get<std::string>(),
+               take.info.source["family"].get<std::string>(),
+               take.info.source["joint_mapping"].get<std::string>());
+    fmt::print("  detections: {} true, {} false, {} missed (DR {:g}), {} outside an image\n",
+               s.true_detections, s.false_detections, s.missed, options.detection_rate, s.outside_image);
+    fmt::print("  DR {:g}  FP {:g}%  noise {:g} mm / {:g} px  clutter {}\n", options.detection_rate,
+               options.false_positives_pct, options.noise_mm, options.noise_px, options.clutter);
+  }
+  return s;
+}
+
+FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
+                      const std::string& mapping_path, LockRule lock_rule) {
+  const Take take = ReadTake(take_dir);
+  const BodyModel model = BuildTakeBodyModel(take, mapping_path, lock_rule);
+  const OracleFitResult fit = FitTakeToTruth(take, model);
+  FitReport report;
+  report.frames = fit.poses.size();
+  double sum = 0;
+  for (double r : fit.rms_mm) sum += r;
+  report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
+  report.median_ms = Median(fit.ms);
+  EvalOptions eo;
+  eo.truth_label = take_dir + "/truth.csv";
+  eo.estimate_label = "fit";
+  report.eval = Evaluate(*take.truth, fit.markers, eo);
+  nlohmann::json summary;
+  summary["algorithm"] = "oracle-fit";
+  summary["description"] =
+      "45-DOF model fitted by Levenberg-Marquardt to the ground-truth markers of every frame "
+      "(warm start from the previous frame): the floor no tracker with this model can beat";
+  summary["take"] = take_dir;
+  summary["frames"] = report.frames;
+  summary["lock_rule"] = LockRuleName(model.lock_rule());
+  summary["joint_mapping"] = model.mapping().method;
+  summary["median_ms"] = report.median_ms;
+  summary["mean_fit_rms_mm"] = report.mean_rms_mm;
+  summary["eval"] = EvalResultToJson(report.eval);
+  std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
+  WriteEstimateFolder(out_dir, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
+  return report;
+}
+
+}  // namespace swarmcap::exe

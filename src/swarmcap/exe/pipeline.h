@@ -1,0 +1,32 @@
+// Steps shared by the verbs (synth, fit, eval) and the demo that chains them.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/body/body_model.h"
+#include "swarmcap/eval/metrics.h"
+#include "swarmcap/synth/synthesize.h"
+
+namespace swarmcap::exe {
+
+// Synthesises and writes a take; prints a summary unless quiet.
+SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_dir, bool quiet);
+
+struct FitReport {
+  int frames = 0;
+  double mean_rms_mm = 0;
+  double median_ms = 0;
+  EvalResult eval;  // the fit against truth: the oracle floor
+};
+// Fits the take's truth and writes poses.csv, markers.csv, frames.csv and
+// summary.json to out_dir.
+FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
+                      const std::string& mapping_path, LockRule lock_rule = LockRule::kClipMean);
+
+double Median(std::vector<double> v);
+// The largest per-frame mean error (mm); NaN frames are skipped.
+double MaxFrameError(const EvalResult& r);
+
+}  // namespace swarmcap::exe

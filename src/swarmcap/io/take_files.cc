@@ -1,0 +1,340 @@
+#include "swarmcap/io/take_files.h"
+
+#include <algorithm>
+#include <array>
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/text.h"
+
+namespace swarmcap {
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += ',';
+    out += names[i];
+  }
+  return out;
+}
+
+// A CSV file split into lines, with header and field-count checks.
+class CsvFile {
+ public:
+  explicit CsvFile(const std::string& path) : path_(path) {
+    lines_ = SplitLines(ReadFileToString(path));
+  }
+
+  const std::string& path() const { return path_; }
+
+  // The header's fields; throws when the file is empty.
+  std::vector<std::string> HeaderFields(const std::vector<std::string>& expected) const {
+    if (lines_.empty() || Trim(lines_[0]).empty()) {
+      throw InputError(path_, 1, "header",
+                       "expected header '" + JoinNames(expected) + "', got an empty line");
+    }
+    std::vector<std::string> out;
+    for (std::string_view f : SplitDelimited(lines_[0], ',')) out.emplace_back(f);
+    return out;
+  }
+
+  // Throws unless the header is exactly `columns`.
+  void CheckHeader(const std::vector<std::string>& columns) const {
+    const std::vector<std::string> got = HeaderFields(columns);
+    const size_t n = std::max(got.size(), columns.size());
+    for (size_t i = 0; i < n; ++i) {
+      if (i < got.size() && i < columns.size() && got[i] == columns[i]) continue;
+      const std::string field = i < columns.size() ? columns[i] : "header";
+      throw InputError(path_, 1, field,
+                       "expected header '" + JoinNames(columns) + "', got '" + lines_[0] + "'");
+    }
+    columns_ = columns;
+  }
+  void SetColumns(std::vector<std::string> columns) { columns_ = std::move(columns); }
+
+  // Calls fn(line_number, fields) for every non-blank data row, after
+  // checking its field count against the header.
+  template <typename Fn>
+  void ForEachRow(Fn&& fn) const {
+    std::vector<std::string_view> fields;
+    for (size_t i = 1; i < lines_.size(); ++i) {
+      const int line = static_cast<int>(i) + 1;
+      if (Trim(lines_[i]).empty()) continue;
+      fields = SplitDelimited(lines_[i], ',');
+      if (fields.size() != columns_.size()) {
+        const std::string field = fields.size() < columns_.size()
+                                      ? columns_[fields.size()]
+                                      : "(field " + std::to_string(columns_.size() + 1) + ")";
+        throw InputError(path_, line, field,
+                         fmt::format("expected {} fields ({}), got {}", columns_.size(),
+                                     JoinNames(columns_), fields.size()));
+      }
+      fn(line, fields);
+    }
+  }
+
+  int NumDataLinesUpperBound() const {
+    return lines_.empty() ? 0 : static_cast<int>(lines_.size()) - 1;
+  }
+
+ private:
+  std::string path_;
+  std::vector<std::string> lines_;
+  mutable std::vector<std::string> columns_;
+};
+
+// Parses an id in [0, limit) (limit < 0: no upper bound).
+int ParseId(std::string_view token, const std::string& path, int line, const char* column,
+            int limit, const char* what) {
+  const SourceLocation where{path, line, column};
+  const long v = ParseInt(token, where, what);
+  if (v < 0) {
+    throw InputError(where, fmt::format("expected {}, got negative {}", what, v));
+  }
+  if (v > INT_MAX || (limit >= 0 && v >= limit)) {
+    throw InputError(where, fmt::format("{} {} is out of range [0, {})", column, v,
+                                        limit >= 0 ? limit : INT_MAX));
+  }
+  return static_cast<int>(v);
+}
+
+std::string MarkerNameList() {
+  std::string out;
+  for (int m = 0; m < kNumMarkers; ++m) {
+    if (m > 0) out += ", ";
+    out += MarkerName(m);
+  }
+  return out;
+}
+
+// Sorts frames ascending and applies the same permutation to values.
+template <typename T>
+void SortByFrame(std::vector<int>* frames, std::vector<T>* values) {
+  std::vector<int> order(frames->size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return (*frames)[a] < (*frames)[b]; });
+  std::vector<int> sorted_frames(frames->size());
+  std::vector<T> sorted_values(values->size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    sorted_frames[i] = (*frames)[order[i]];
+    sorted_values[i] = std::move((*values)[order[i]]);
+  }
+  *frames = std::move(sorted_frames);
+  *values = std::move(sorted_values);
+}
+
+void CheckUniqueFrames(const std::vector<int>& frames) {
+  std::vector<int> sorted = frames;
+  std::sort(sorted.begin(), sorted.end());
+  SWARMCAP_CHECK_MSG(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(),
+                     "duplicate frame in a track");
+  SWARMCAP_CHECK_MSG(sorted.empty() || sorted.front() >= 0, "negative frame in a track");
+}
+
+}  // namespace
+
+Eigen::Matrix3Xd MarkerTrack::AbsentFrame() {
+  return Eigen::Matrix3Xd::Constant(3, kNumMarkers,
+                                    std::numeric_limits<double>::quiet_NaN());
+}
+
+// ---------------------------------------------------------------- markers
+
+MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames) {
+  CsvFile csv(path);
+  csv.CheckHeader({"frame", "marker", "x", "y", "z"});
+  MarkerTrack track;
+  std::map<int, int> slot_of_frame;
+  std::vector<std::array<int, kNumMarkers>> line_of;  // 0 = not seen
+  static const char* const kAxes[3] = {"x", "y", "z"};
+  csv.ForEachRow([&](int line, const std::vector<std::string_view>& f) {
+    const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
+    const std::string name(Trim(f[1]));
+    const int m = MarkerIndex(name);
+    if (m < 0) {
+      throw InputError(path, line, "marker",
+                       "unknown marker '" + name + "' (expected one of " + MarkerNameList() + ")");
+    }
+    auto [it, inserted] = slot_of_frame.emplace(frame, track.size());
+    if (inserted) {
+      track.frames.push_back(frame);
+      track.positions.push_back(MarkerTrack::AbsentFrame());
+      line_of.emplace_back();
+      line_of.back().fill(0);
+    }
+    const int slot = it->second;
+    if (line_of[slot][m] != 0) {
+      throw InputError(path, line, "marker",
+                       fmt::format("duplicate (frame {}, marker {}): already given on line {}",
+                                   frame, name, line_of[slot][m]));
+    }
+    line_of[slot][m] = line;
+    for (int k = 0; k < 3; ++k) {
+      track.positions[slot](k, m) =
+          ParseDouble(f[2 + k], SourceLocation{path, line, kAxes[k]}, "a coordinate in metres");
+    }
+  });
+  SortByFrame(&track.frames, &track.positions);
+  return track;
+}
+
+void WriteMarkerCsv(const std::string& path, const MarkerTrack& track) {
+  SWARMCAP_CHECK(track.frames.size() == track.positions.size());
+  CheckUniqueFrames(track.frames);
+  fmt::memory_buffer out;
+  fmt::format_to(std::back_inserter(out), "frame,marker,x,y,z\n");
+  for (int i = 0; i < track.size(); ++i) {
+    const Eigen::Matrix3Xd& p = track.positions[i];
+    SWARMCAP_CHECK(p.cols() == kNumMarkers);
+    for (int m = 0; m < kNumMarkers; ++m) {
+      if (!p.col(m).allFinite()) continue;
+      fmt::format_to(std::back_inserter(out), "{},{},{:.10f},{:.10f},{:.10f}\n", track.frames[i],
+                     MarkerName(m), p(0, m), p(1, m), p(2, m));
+    }
+  }
+  WriteFileAtomically(path, fmt::to_string(out));
+}
+
+// ------------------------------------------------------------------ poses
+
+PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q, int num_frames) {
+  CsvFile csv(path);
+  const std::vector<std::string> example = {"frame", "q0", "...", "q{N-1}"};
+  const std::vector<std::string> got = csv.HeaderFields(example);
+  const int num_q = static_cast<int>(got.size()) - 1;
+  std::vector<std::string> columns = {"frame"};
+  for (int i = 0; i < num_q; ++i) columns.push_back(fmt::format("q{}", i));
+  if (num_q < 1) {
+    throw InputError(path, 1, got.empty() || got[0] != "frame" ? "frame" : "q0",
+                     fmt::format("expected header 'frame,q0,...,q{{N-1}}' with N >= 1, got '{}'",
+                                 JoinNames(got)));
+  }
+  csv.CheckHeader(columns);
+  if (expected_num_q >= 0 && num_q != expected_num_q) {
+    throw InputError(path, 1, "header",
+                     fmt::format("expected {} pose parameters (q0..q{}), got {}", expected_num_q,
+                                 expected_num_q - 1, num_q));
+  }
+  PoseTrack track;
+  std::map<int, int> line_of_frame;
+  csv.ForEachRow([&](int line, const std::vector<std::string_view>& f) {
+    const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
+    auto [it, inserted] = line_of_frame.emplace(frame, line);
+    if (!inserted) {
+      throw InputError(path, line, "frame",
+                       fmt::format("duplicate frame {}: already given on line {}", frame,
+                                   it->second));
+    }
+    Eigen::VectorXd q(num_q);
+    for (int i = 0; i < num_q; ++i) {
+      q[i] = ParseDouble(f[1 + i], SourceLocation{path, line, columns[1 + i]}, "a number");
+    }
+    track.frames.push_back(frame);
+    track.q.push_back(std::move(q));
+  });
+  SortByFrame(&track.frames, &track.q);
+  return track;
+}
+
+void WritePoseCsv(const std::string& path, const PoseTrack& track) {
+  SWARMCAP_CHECK(track.frames.size() == track.q.size());
+  CheckUniqueFrames(track.frames);
+  const int num_q = track.q.empty() ? 0 : static_cast<int>(track.q[0].size());
+  SWARMCAP_CHECK_MSG(track.q.empty() || num_q >= 1, "a pose track needs at least one q");
+  fmt::memory_buffer out;
+  fmt::format_to(std::back_inserter(out), "frame");
+  // An empty track still needs N for its header; with none, write q0 only.
+  for (int i = 0; i < std::max(num_q, 1); ++i) fmt::format_to(std::back_inserter(out), ",q{}", i);
+  out.push_back('\n');
+  for (int i = 0; i < track.size(); ++i) {
+    const Eigen::VectorXd& q = track.q[i];
+    SWARMCAP_CHECK(q.size() == num_q);
+    SWARMCAP_CHECK_MSG(q.allFinite(), "non-finite pose parameter");
+    fmt::format_to(std::back_inserter(out), "{}", track.frames[i]);
+    for (int k = 0; k < num_q; ++k) fmt::format_to(std::back_inserter(out), ",{:.9f}", q[k]);
+    out.push_back('\n');
+  }
+  WriteFileAtomically(path, fmt::to_string(out));
+}
+
+// ------------------------------------------------------------- detections
+
+Detections::Detections(int num_frames, int num_views)
+    : num_frames_(num_frames), num_views_(num_views) {
+  SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
+  points_.assign(static_cast<size_t>(num_frames) * num_views, Eigen::Matrix2Xd(2, 0));
+}
+
+const Eigen::Matrix2Xd& Detections::At(int frame, int view) const {
+  SWARMCAP_CHECK(frame >= 0 && frame < num_frames_ && view >= 0 && view < num_views_);
+  return points_[static_cast<size_t>(frame) * num_views_ + view];
+}
+
+Eigen::Matrix2Xd& Detections::Mutable(int frame, int view) {
+  SWARMCAP_CHECK(frame >= 0 && frame < num_frames_ && view >= 0 && view < num_views_);
+  return points_[static_cast<size_t>(frame) * num_views_ + view];
+}
+
+long Detections::TotalCount() const {
+  long n = 0;
+  for (const auto& p : points_) n += p.cols();
+  return n;
+}
+
+Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_views) {
+  SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
+  CsvFile csv(path);
+  csv.CheckHeader({"frame", "view", "u", "v"});
+  struct Row {
+    int slot;
+    double u, v;
+  };
+  std::vector<Row> rows;
+  rows.reserve(csv.NumDataLinesUpperBound());
+  std::vector<int> count(static_cast<size_t>(num_frames) * num_views, 0);
+  csv.ForEachRow([&](int line, const std::vector<std::string_view>& f) {
+    const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
+    const int view = ParseId(f[1], path, line, "view", num_views, "a view id (integer >= 0)");
+    const double u = ParseDouble(f[2], SourceLocation{path, line, "u"}, "a pixel coordinate");
+    const double v = ParseDouble(f[3], SourceLocation{path, line, "v"}, "a pixel coordinate");
+    const int slot = frame * num_views + view;
+    rows.push_back({slot, u, v});
+    ++count[slot];
+  });
+  Detections det(num_frames, num_views);
+  std::vector<int> filled(count.size(), 0);
+  for (int f = 0; f < num_frames; ++f) {
+    for (int v = 0; v < num_views; ++v) det.Mutable(f, v).resize(2, count[f * num_views + v]);
+  }
+  for (const Row& r : rows) {
+    const int f = r.slot / num_views, v = r.slot % num_views;
+    det.Mutable(f, v).col(filled[r.slot]++) << r.u, r.v;
+  }
+  return det;
+}
+
+void WriteDetectionsCsv(const std::string& path, const Detections& detections) {
+  fmt::memory_buffer out;
+  fmt::format_to(std::back_inserter(out), "frame,view,u,v\n");
+  for (int f = 0; f < detections.num_frames(); ++f) {
+    for (int v = 0; v < detections.num_views(); ++v) {
+      const Eigen::Matrix2Xd& p = detections.At(f, v);
+      SWARMCAP_CHECK_MSG(p.allFinite(), "non-finite detection");
+      for (Eigen::Index k = 0; k < p.cols(); ++k) {
+        fmt::format_to(std::back_inserter(out), "{},{},{:.7f},{:.7f}\n", f, v, p(0, k), p(1, k));
+      }
+    }
+  }
+  WriteFileAtomically(path, fmt::to_string(out));
+}
+
+}  // namespace swarmcap

@@ -1,0 +1,93 @@
+// Readers and writers of a take's CSV files: marker tracks (ground truth or
+// a tracker's output), pose tracks and 2-D detections.
+//
+//   markers / truth   frame,marker,x,y,z     world coordinates, metres
+//   poses             frame,q0,...,q{N-1}    the body model's parameters
+//   detections        frame,view,u,v         pixels
+//
+// Readers are strict: the header must match exactly, every row must have the
+// header's field count, ids must be in range, numbers finite, and a key
+// ((frame, marker) or frame) may appear only once. Any violation throws
+// InputError naming the file, the 1-based line and the column name. Blank
+// lines are skipped; CRLF line ends are accepted. Rows may come in any
+// order; in memory, frames are sorted ascending.
+//
+// Writers are atomic (a failure never leaves half a file) and print fixed
+// decimals: metres 10, pixels 7, pose parameters 9, so that values
+// round-trip to better than 1e-9 m, 1e-7 px and 1e-9 rad.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "swarmcap/body/markers.h"
+
+namespace swarmcap {
+
+// Per-frame 3-D marker positions (the markers of body/markers.h, in that
+// order). positions[i] is 3 x kNumMarkers for
+// frames[i]; a marker absent for a frame (e.g. a tracker that did not
+// output it) is a NaN column.
+struct MarkerTrack {
+  std::vector<int> frames;
+  std::vector<Eigen::Matrix3Xd> positions;
+
+  int size() const { return static_cast<int>(frames.size()); }
+  // A 3 x kNumMarkers matrix of NaN (every marker absent).
+  static Eigen::Matrix3Xd AbsentFrame();
+};
+
+// Per-frame pose parameters; every q has the same size (the header's N).
+struct PoseTrack {
+  std::vector<int> frames;
+  std::vector<Eigen::VectorXd> q;
+
+  int size() const { return static_cast<int>(frames.size()); }
+};
+
+// 2-D detections of every frame and view: a 2 x K matrix of pixel positions
+// (K may be 0), in file order.
+class Detections {
+ public:
+  Detections() = default;
+  Detections(int num_frames, int num_views);
+
+  int num_frames() const { return num_frames_; }
+  int num_views() const { return num_views_; }
+  const Eigen::Matrix2Xd& At(int frame, int view) const;
+  Eigen::Matrix2Xd& Mutable(int frame, int view);
+  // Total number of detections over all frames and views.
+  long TotalCount() const;
+
+ private:
+  int num_frames_ = 0;
+  int num_views_ = 0;
+  std::vector<Eigen::Matrix2Xd> points_;  // frame-major
+};
+
+// Reads a markers/truth CSV. With num_frames >= 0, frame ids must be below it.
+MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames = -1);
+// Writes one row per (frame, marker) present, frames in the track's order,
+// markers in canonical order. A column with any non-finite coordinate is
+// absent and gets no row. Checks (programmer error) that the track is
+// well-formed: sizes agree, 3 x kNumMarkers, frames >= 0 and unique.
+void WriteMarkerCsv(const std::string& path, const MarkerTrack& track);
+
+// Reads a poses CSV. N is taken from the header (at least one q column);
+// with expected_num_q >= 0 it must equal N; with num_frames >= 0 frame ids
+// must be below it.
+PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q = -1,
+                      int num_frames = -1);
+// Checks (programmer error) equal sizes, finite values and unique frames >= 0.
+void WritePoseCsv(const std::string& path, const PoseTrack& track);
+
+// Reads a detections CSV; frame and view ids must be in [0, num_frames) and
+// [0, num_views) (from take.json). A (frame, view) without rows has zero
+// detections.
+Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_views);
+// Rows frame-major, then view, then detection order. Checks finite values.
+void WriteDetectionsCsv(const std::string& path, const Detections& detections);
+
+}  // namespace swarmcap

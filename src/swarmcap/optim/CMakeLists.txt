@@ -1,0 +1,1 @@
+swarmcap_module(optim DEPS body geometry util)

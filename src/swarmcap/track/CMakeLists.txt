@@ -1,0 +1,1 @@
+swarmcap_module(track DEPS eval synth optim io body camera geometry util LIBS nlohmann_json::nlohmann_json)

@@ -1,0 +1,44 @@
+// The oracle floor: the 45-DOF model fitted to the ground-truth markers of
+// every frame. No tracker using this model can do better than this fit, so
+// its error against truth is the floor that tracker results are read against.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/body/body_model.h"
+#include "swarmcap/io/take.h"
+#include "swarmcap/optim/marker_fit.h"
+
+namespace swarmcap {
+
+// The body model of a take's subject, built from subject.bvh. With
+// LockRule::kClipMean (the default) its locked joints sit at the subject's
+// calibration pose (the file's single frame); kRest locks them at zero.
+BodyModel BuildTakeBodyModel(const Take& take, const std::string& mapping_path = "",
+                             LockRule lock_rule = LockRule::kClipMean);
+
+struct OracleFitResult {
+  PoseTrack poses;
+  MarkerTrack markers;
+  std::vector<double> rms_mm;      // per frame: RMS marker residual of the fit
+  std::vector<int> iterations;     // per frame
+  std::vector<double> ms;          // per frame: wall time
+};
+
+// Fits every truth frame in order, warm-started from the previous frame's
+// fit (frame 0 from InitialPoseFromMarkers). Throws InputError when the take
+// has no truth.
+OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model,
+                               const MarkerFitOptions& options = {});
+
+// Writes a tracker-style output folder (poses.csv, markers.csv, frames.csv
+// with `frame,fitness,evaluations,ms`, summary.json) without leaving a
+// half-written one. `summary` is written as summary.json.
+void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
+                         const std::vector<double>& fitness, const std::vector<long>& evaluations,
+                         const std::vector<double>& ms, const nlohmann::json& summary);
+
+}  // namespace swarmcap

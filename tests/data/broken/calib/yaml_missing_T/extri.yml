@@ -1,0 +1,20 @@
+%YAML:1.0
+---
+names:
+   - "1"
+   - "2"
+R_1: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [ 0.1, 0.2, 0.3 ]
+T_1: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [ 0., 0., 4. ]
+R_2: !!opencv-matrix
+   rows: 3
+   cols: 1
+   dt: d
+   data: [ 0.1, 0.2, 0.3 ]
