@@ -1,1 +1,10 @@
-# Integration tests live here; unit tests sit next to the code.
+# Integration tests: the command-line tool run as a user runs it.
+if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
+  add_executable(cli_test cli_test.cc)
+  target_link_libraries(cli_test PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json swarmcap_options)
+  target_compile_definitions(cli_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
+  target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(cli_test swarmcap)
+  gtest_discover_tests(cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,6 +1,7 @@
 #include "swarmcap/body/skeleton.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "swarmcap/geometry/rotation.h"
@@ -18,6 +19,12 @@ const char* ChannelName(Channel c) {
     case Channel::kZrotation: return "Zrotation";
   }
   return "?";
+}
+
+double Motion::NominalFps() const {
+  const double f = fps();
+  const double r = std::round(f);
+  return (r > 0 && std::abs(f - r) <= 5e-4 * r) ? r : f;
 }
 
 int Skeleton::FindJoint(const std::string& joint_name) const {

@@ -74,6 +74,10 @@ struct Motion {
   Eigen::MatrixXd values;
   int num_frames() const { return static_cast<int>(values.rows()); }
   double fps() const { return 1.0 / frame_time_s; }
+  // The frame rate a file means: files store a rounded frame time
+  // (0.008333 s for 120 fps), so 1 / frame_time within 0.05 % of a whole
+  // number is that number.
+  double NominalFps() const;
 };
 
 // How a clip was read and where it came from.

@@ -46,7 +46,8 @@ nlohmann::ordered_json MotionInfo(const MotionClip& clip, const std::string& map
   j["family"] = clip.info.family;
   j["units"] = {{"metres_per_unit", clip.info.metres_per_unit}, {"source", clip.info.units_source}};
   j["frames"] = clip.motion.num_frames();
-  j["fps"] = clip.motion.fps();
+  j["fps"] = clip.motion.NominalFps();
+  j["frame_time_s"] = clip.motion.frame_time_s;
   j["duration_s"] = clip.motion.num_frames() * clip.motion.frame_time_s;
   j["first_frame_is_tpose"] = clip.info.first_frame_is_tpose;
   j["height_m"] = clip.skeleton.RestHeight();

@@ -1,1 +1,1 @@
-swarmcap_module(optim DEPS body geometry util)
+swarmcap_module(optim DEPS body geometry util LIBS OpenMP::OpenMP_CXX)

@@ -74,12 +74,14 @@ Motion ResampleMotion(const Skeleton& skeleton, const Motion& motion, const Clip
     out.values.resize(0, skeleton.num_channels);
     return out;
   }
-  const double duration = (n_src - 1) * motion.frame_time_s;
+  // The file's frame time is rounded (0.008333 s for 120 fps): use the rate it means.
+  const double src_dt = 1.0 / motion.NominalFps();
+  const double duration = (n_src - 1) * src_dt;
   const int n_out = static_cast<int>(std::floor(duration * options.fps + 1e-9)) + 1;
   out.values.resize(n_out, skeleton.num_channels);
   Eigen::VectorXd a, b, o(skeleton.num_channels);
   for (int k = 0; k < n_out; ++k) {
-    const double s = (k / options.fps) / motion.frame_time_s;  // source frame position
+    const double s = (k / options.fps) / src_dt;  // source frame position
     int i0 = static_cast<int>(std::floor(s + 1e-9));
     if (i0 >= n_src - 1) i0 = std::max(0, n_src - 2);
     double w = n_src == 1 ? 0.0 : s - i0;

@@ -288,7 +288,7 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
   if (!options.skeleton_path.empty()) src["skeleton"] = options.skeleton_path;
   src["metres_per_unit"] = clip.info.metres_per_unit;
   src["units_source"] = clip.info.units_source;
-  src["source_fps"] = clip.motion.fps();
+  src["source_fps"] = clip.motion.NominalFps();
   src["source_frames"] = clip.motion.num_frames();
   src["skipped_tpose_frame"] = clip.info.first_frame_is_tpose && clip.info.format != "builtin";
   src["resampled_frames"] = total;

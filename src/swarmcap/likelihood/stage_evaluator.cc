@@ -1,0 +1,91 @@
+#include "swarmcap/likelihood/stage_evaluator.h"
+
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/util/error.h"
+
+namespace swarmcap {
+namespace {
+
+constexpr std::array<int, kNumMarkers> kAllMarkers = [] {
+  std::array<int, kNumMarkers> a{};
+  for (int m = 0; m < kNumMarkers; ++m) a[m] = m;
+  return a;
+}();
+
+// The cost of the scores, summed in marker order (the same order as
+// Likelihood::Cost, so that every path gives the same rounding).
+inline double SumCost(const std::array<double, kNumMarkers>& scores) {
+  double sum = 0.0;
+  for (int m = 0; m < kNumMarkers; ++m) sum += scores[m];
+  return sum / kNumMarkers;
+}
+
+}  // namespace
+
+StageEvaluator::StageEvaluator(const BodyModel& model, const Likelihood& likelihood,
+                               const FrameObservations& obs)
+    : model_(model), likelihood_(likelihood), obs_(obs), base_(model), work_(model) {
+  stage_params_.reserve(kNumBodyParams);
+  moved_markers_.reserve(kNumMarkers);
+}
+
+void StageEvaluator::SetStage(std::span<const int> params) {
+  uint32_t mask = 0;
+  in_stage_.fill(false);
+  stage_params_.assign(params.begin(), params.end());
+  for (const int p : params) {
+    SWARMCAP_CHECK_MSG(p >= 0 && p < kNumBodyParams, "SetStage: parameter index out of range");
+    mask |= model_.subtree_mask(model_.param_joint(p));
+    in_stage_[p] = true;
+  }
+  moved_joint_mask_ = mask;
+  moved_markers_.clear();
+  for (int m = 0; m < kNumMarkers; ++m) {
+    if (mask & (1u << model_.marker_joint(m))) moved_markers_.push_back(m);
+  }
+  work_matches_base_ = false;
+}
+
+void StageEvaluator::SetBase(const Eigen::VectorXd& q) {
+  SWARMCAP_CHECK(q.size() == kNumBodyParams);
+  ForwardKinematics(model_, q, &base_);
+  likelihood_.MarkerScores(obs_, base_, kAllMarkers, base_scores_.data());
+  work_ = base_;
+  scores_ = base_scores_;
+  base_q_ = q;
+  has_base_ = true;
+  work_matches_base_ = true;
+}
+
+double StageEvaluator::Evaluate(const Eigen::VectorXd& q) {
+  SWARMCAP_CHECK_MSG(has_base_, "StageEvaluator::Evaluate before SetBase");
+#ifndef NDEBUG
+  for (int p = 0; p < kNumBodyParams; ++p) {
+    SWARMCAP_CHECK_MSG(in_stage_[p] || q[p] == base_q_[p],
+                       "StageEvaluator::Evaluate: q differs from the base outside the stage");
+  }
+#endif
+  if (!work_matches_base_) {
+    work_ = base_;
+    scores_ = base_scores_;
+    work_matches_base_ = true;
+  }
+  ++evaluations_;
+  if (moved_markers_.empty()) return SumCost(scores_);
+  // Only the stage's joints (and their descendants) are recomputed; their
+  // parents outside the stage still hold the base's kinematics.
+  ForwardKinematicsChanged(model_, q, stage_params_, &work_);
+  likelihood_.MarkerScores(obs_, work_, moved_markers_, scores_.data());
+  return SumCost(scores_);
+}
+
+double StageEvaluator::EvaluateFull(const Eigen::VectorXd& q) {
+  SWARMCAP_CHECK(q.size() == kNumBodyParams);
+  ForwardKinematics(model_, q, &work_);
+  likelihood_.MarkerScores(obs_, work_, kAllMarkers, scores_.data());
+  work_matches_base_ = false;
+  ++evaluations_;
+  return SumCost(scores_);
+}
+
+}  // namespace swarmcap

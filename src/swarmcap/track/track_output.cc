@@ -1,0 +1,216 @@
+#include "swarmcap/track/track_output.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "swarmcap/geometry/rotation.h"
+#include "swarmcap/io/bvh.h"
+#include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/text.h"
+
+namespace swarmcap {
+namespace {
+
+// Writes the rotation `local` (the joint's whole local rotation, A R(c) A^T)
+// into the joint's rotation channels of `frame`.
+void SetJointRotation(const SkeletonJoint& j, const Eigen::Matrix3d& local, Eigen::VectorXd* frame) {
+  const int n = static_cast<int>(j.rotation_order.size());
+  if (n == 0) return;
+  const Eigen::Matrix3d m = j.axis.transpose() * local * j.axis;
+  int axes[3] = {0, 1, 2};
+  for (int i = 0; i < n; ++i) axes[i] = ChannelAxis(j.channels[j.rotation_order[i]]);
+  if (n == 1) {
+    // The angle about the one axis u: from the rotation's components in the
+    // plane (v, w) orthogonal to it.
+    const int u = axes[0], v = (u + 1) % 3, w = (u + 2) % 3;
+    (*frame)[j.first_channel + j.rotation_order[0]] = std::atan2(m(w, v) - m(v, w), m(v, v) + m(w, w));
+    return;
+  }
+  if (n == 2) {
+    axes[2] = 3 - axes[0] - axes[1];  // complete the order with the missing axis, then drop it
+  }
+  double a[3];
+  MatrixToEuler(m, axes, a);
+  for (int i = 0; i < std::min(n, 3); ++i) (*frame)[j.first_channel + j.rotation_order[i]] = a[i];
+}
+
+}  // namespace
+
+Eigen::VectorXd SourceFrameFromModelPose(const BodyModel& model, const Skeleton& skeleton,
+                                         const Eigen::VectorXd& calibration_frame, const Eigen::VectorXd& q) {
+  SWARMCAP_CHECK(calibration_frame.size() == skeleton.num_channels);
+  SWARMCAP_CHECK(q.size() == kNumBodyParams);
+  Eigen::VectorXd frame = calibration_frame;
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    const SkeletonJoint& j = skeleton.joints[model.source_joint(k)];
+    const Eigen::Matrix3d& a = model.euler_frame(k);
+    const Eigen::Matrix3d r = EulerToMatrix(model.axis_order(k).data(), q.data() + FirstParam(k));
+    SetJointRotation(j, a * r * a.transpose(), &frame);
+  }
+  // The pelvis's desired world pose, and the chain from the top joint to it.
+  Eigen::Isometry3d world_from_pelvis = Eigen::Isometry3d::Identity();
+  world_from_pelvis.translation() = q.head<3>();
+  world_from_pelvis.linear() = EulerToMatrix(model.axis_order(0).data(), q.data() + 3) * model.root_rest_rotation();
+  const int pelvis = model.source_joint(0);
+  int top = pelvis;
+  while (skeleton.joints[top].parent >= 0) top = skeleton.joints[top].parent;
+  Eigen::Isometry3d top_from_pelvis = Eigen::Isometry3d::Identity();
+  if (top != pelvis) {
+    std::vector<Eigen::Isometry3d> world_from_joint;
+    SkeletonForwardKinematics(skeleton, frame, &world_from_joint);
+    top_from_pelvis = world_from_joint[top].inverse() * world_from_joint[pelvis];
+  }
+  const Eigen::Isometry3d world_from_top = world_from_pelvis * top_from_pelvis.inverse();
+  const SkeletonJoint& tj = skeleton.joints[top];
+  for (size_t c = 0; c < tj.channels.size(); ++c) {
+    if (!IsRotation(tj.channels[c])) {
+      frame[tj.first_channel + static_cast<int>(c)] = world_from_top.translation()[ChannelAxis(tj.channels[c])];
+    }
+  }
+  SetJointRotation(tj, world_from_top.linear(), &frame);
+  return frame;
+}
+
+MotionClip EstimateMotionClip(const BodyModel& model, const MotionClip& subject, const PoseTrack& poses,
+                              double fps) {
+  SWARMCAP_CHECK(subject.motion.num_frames() >= 1);
+  SWARMCAP_CHECK(fps > 0.0);
+  MotionClip clip;
+  clip.skeleton = subject.skeleton;
+  clip.info = subject.info;
+  clip.motion.frame_time_s = 1.0 / fps;
+  const Eigen::VectorXd calibration = subject.motion.values.row(0).transpose();
+  clip.motion.values.resize(poses.size(), subject.skeleton.num_channels);
+  for (int i = 0; i < poses.size(); ++i) {
+    clip.motion.values.row(i) = SourceFrameFromModelPose(model, subject.skeleton, calibration, poses.q[i]).transpose();
+  }
+  return clip;
+}
+
+double Percentile(std::vector<double> v, double pct) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = std::clamp(pct, 0.0, 100.0) / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult& result, const EvalResult* eval) {
+  nlohmann::json j;
+  j["algorithm"] = options.algorithm;
+  j["likelihood"] = options.likelihood.type;
+  j["likelihood_options"] = {{"gate_px", options.likelihood.gate_px},
+                             {"kernel_scale_px", options.likelihood.kernel_scale_px},
+                             {"miss_penalty_px2", options.likelihood.miss_penalty_px2},
+                             {"epipolar_weight", options.likelihood.epipolar_weight},
+                             {"epipolar_scale", options.likelihood.epipolar_scale}};
+  j["config"] = options.config;
+  nlohmann::json stages = nlohmann::json::array();
+  long budget = 0;
+  for (int s = 0; s < kNumPartitions; ++s) {
+    stages.push_back({{"stage", kStageNames[s]},
+                      {"particles", result.budgets[s].particles},
+                      {"iterations", result.budgets[s].iterations}});
+    budget += result.budgets[s].evaluations();
+  }
+  j["stages"] = stages;
+  j["seed"] = options.seed;
+  j["threads"] = options.threads;
+  j["fps"] = result.fps;
+  j["motion_model"] = {{"sigma_angle_rad", result.sigma_angle_rad},
+                       {"sigma_translation_m", result.sigma_translation_m},
+                       {"p0_scale", result.p0_scale},
+                       {"refine_root", options.refine_root},
+                       {"root_refine_factor", options.root_refine_factor},
+                       {"include_center", options.include_center}};
+  j["init"] = result.init.ToJson();
+  const int n = static_cast<int>(result.frames.size());
+  j["frames"] = n;
+  std::vector<double> ms, evals, fitness;
+  std::array<std::vector<double>, kNumPartitions> stage_ms;
+  for (const FrameEstimate& f : result.frames) {
+    ms.push_back(f.ms);
+    evals.push_back(static_cast<double>(f.evaluations));
+    fitness.push_back(f.fitness);
+    for (int s = 0; s < kNumPartitions; ++s) stage_ms[s].push_back(f.stage_ms[s]);
+  }
+  double sum_evals = 0, sum_ms = 0;
+  for (double e : evals) sum_evals += e;
+  for (double m : ms) sum_ms += m;
+  j["evaluations_per_frame"] = {{"budget", budget},
+                                {"mean", n ? sum_evals / n : 0.0},
+                                {"min", n ? *std::min_element(evals.begin(), evals.end()) : 0.0},
+                                {"max", n ? *std::max_element(evals.begin(), evals.end()) : 0.0}};
+  j["ms_per_frame"] = {{"median", Percentile(ms, 50)}, {"p95", Percentile(ms, 95)}, {"mean", n ? sum_ms / n : 0.0}};
+  j["median_ms"] = Percentile(ms, 50);
+  j["p95_ms"] = Percentile(ms, 95);
+  nlohmann::json sm;
+  for (int s = 0; s < kNumPartitions; ++s) {
+    double sum = 0;
+    for (double v : stage_ms[s]) sum += v;
+    sm[kStageNames[s]] = {{"median", Percentile(stage_ms[s], 50)}, {"mean", n ? sum / n : 0.0}};
+  }
+  j["stage_ms"] = sm;
+  j["fitness"] = {{"median", Percentile(fitness, 50)}, {"max", n ? *std::max_element(fitness.begin(), fitness.end()) : 0.0}};
+  j["eval"] = eval ? EvalResultToJson(*eval) : nlohmann::json();
+  return j;
+}
+
+void WriteTrackFolder(const std::string& dir, const TrackResult& result, const MotionClip& motion,
+                      const nlohmann::json& summary) {
+  SWARMCAP_CHECK(result.poses.size() == result.markers.size());
+  SWARMCAP_CHECK(result.frames.size() == static_cast<size_t>(result.poses.size()));
+  const std::string staged = MakeStagingFolder(dir);
+  try {
+    WritePoseCsv(staged + "/poses.csv", result.poses);
+    WriteMarkerCsv(staged + "/markers.csv", result.markers);
+    WriteBvh(motion, staged + "/motion.bvh");
+    std::string frames = "frame,fitness,evaluations,ms\n";
+    char buf[128];
+    for (const FrameEstimate& f : result.frames) {
+      std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f\n", f.frame, f.fitness, f.evaluations, f.ms);
+      frames += buf;
+    }
+    WriteFileAtomically(staged + "/frames.csv", frames);
+    WriteFileAtomically(staged + "/summary.json", summary.dump(2) + "\n");
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove_all(staged, ec);
+    throw;
+  }
+  CommitStagedFolder(staged, dir, "summary.json");
+}
+
+TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
+                              const TrackerOptions& options, const std::string& mapping_path,
+                              const TrackProgress& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError(error);
+  const Take take = ReadTake(take_dir);
+  if (options.init == "truth" && !take.truth) {
+    throw InputError(take_dir + "/truth.csv", 0, "",
+                     "--init truth needs the take's ground truth; this take has none (use --init auto)");
+  }
+  const BodyModel model = BuildTakeBodyModel(take, mapping_path);
+  TrackReport report;
+  report.result = TrackTake(take, model, options, progress);
+  if (take.truth) {
+    EvalOptions eo;
+    eo.truth_label = take_dir + "/truth.csv";
+    eo.estimate_label = "track";
+    report.eval = Evaluate(*take.truth, report.result.markers, eo);
+  }
+  report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
+  report.summary["take"] = take_dir;
+  report.summary["lock_rule"] = LockRuleName(model.lock_rule());
+  report.summary["joint_mapping"] = model.mapping().method;
+  const MotionClip motion = EstimateMotionClip(model, take.subject, report.result.poses, take.info.fps);
+  WriteTrackFolder(out_dir, report.result, motion, report.summary);
+  return report;
+}
+
+}  // namespace swarmcap

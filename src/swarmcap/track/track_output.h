@@ -1,0 +1,69 @@
+// What `swarmcap track` writes, and the whole take-folder -> estimate-folder
+// step. The output folder (written whole or not at all, like every swarmcap
+// folder):
+//   poses.csv     frame,q0..q44                (io/take_files.h)
+//   markers.csv   frame,marker,x,y,z           (the model's 19 markers)
+//   motion.bvh    the subject skeleton animated by the estimate
+//   frames.csv    frame,fitness,evaluations,ms
+//   summary.json  settings, timings, init, and the eval result vs truth
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/body/body_model.h"
+#include "swarmcap/body/skeleton.h"
+#include "swarmcap/eval/metrics.h"
+#include "swarmcap/io/take.h"
+#include "swarmcap/track/tracker.h"
+
+namespace swarmcap {
+
+// One frame of the source skeleton's channel values for model pose q:
+// every model joint gets its rotation decomposed into its source joint's
+// rotation channels (exact for 3 channels; a joint with 1 or 2 keeps the
+// part about its own axes), every other channel keeps its value in
+// `calibration_frame` (the locked joints), and the topmost ancestor of the
+// pelvis gets the position and rotation that put the pelvis where the
+// model's root is (exact when it has 3 position and 3 rotation channels).
+// For a model built with the clip-mean lock rule from this one-frame
+// calibration pose (a take's subject), the source skeleton's markers equal
+// the model's markers.
+Eigen::VectorXd SourceFrameFromModelPose(const BodyModel& model, const Skeleton& skeleton,
+                                         const Eigen::VectorXd& calibration_frame, const Eigen::VectorXd& q);
+
+// The subject clip (skeleton + one calibration frame) animated by `poses`
+// at `fps`: one motion frame per pose.
+MotionClip EstimateMotionClip(const BodyModel& model, const MotionClip& subject, const PoseTrack& poses,
+                              double fps);
+
+// Median and 95th percentile (linear interpolation); 0 for an empty list.
+double Percentile(std::vector<double> v, double pct);
+
+// summary.json of a tracking run. `eval` when the take has truth.
+nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult& result, const EvalResult* eval);
+
+// Writes the output folder above without ever leaving a half-written one
+// (a staged sibling folder is committed; an existing `dir` is replaced only
+// when it is empty or holds summary.json).
+void WriteTrackFolder(const std::string& dir, const TrackResult& result, const MotionClip& motion,
+                      const nlohmann::json& summary);
+
+struct TrackReport {
+  TrackResult result;
+  std::optional<EvalResult> eval;  // against truth, when the take has it
+  nlohmann::json summary;
+};
+
+// Reads the take, builds its body model (mapping_path: optional joint
+// mapping JSON), tracks it and writes `out_dir`. Every input problem is
+// found before anything is written. Throws UsageError for bad options,
+// InputError for a bad take.
+TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
+                              const TrackerOptions& options, const std::string& mapping_path = "",
+                              const TrackProgress& progress = {});
+
+}  // namespace swarmcap

@@ -1,0 +1,238 @@
+#include "swarmcap/track/tracker.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/likelihood/stage_evaluator.h"
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/random.h"
+
+namespace swarmcap {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+bool TrackerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (algorithm != "apso" && algorithm != "pso") {
+    return fail("algorithm must be apso or pso, got '" + algorithm + "'");
+  }
+  std::string sub;
+  if (!likelihood.IsValid(&sub)) return fail("likelihood: " + sub);
+  if (!FindConfigPreset(config)) {
+    return fail("unknown config '" + config + "' (known: " + ConfigPresetNames() + ")");
+  }
+  for (int s = 0; s < kNumPartitions; ++s) {
+    if (particles[s] < 0) return fail(std::string("particles of stage ") + kStageNames[s] + " must be >= 1");
+    if (iterations[s] < 0) return fail(std::string("iterations of stage ") + kStageNames[s] + " must be >= 1");
+  }
+  if (!(sigma_angle_rad > 0.0) || !std::isfinite(sigma_angle_rad)) return fail("sigma_angle_rad must be > 0");
+  if (!(sigma_translation_m > 0.0) || !std::isfinite(sigma_translation_m)) {
+    return fail("sigma_translation_m must be > 0");
+  }
+  if (!(p0_scale >= 0.0) || !std::isfinite(p0_scale)) return fail("p0_scale must be >= 0 (0 = automatic)");
+  if (!(root_refine_factor > 0.0 && root_refine_factor <= 1.0)) {
+    return fail("root_refine_factor must be in (0, 1]");
+  }
+  if (threads < 1) return fail("threads must be >= 1");
+  if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
+  if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
+  return true;
+}
+
+StageBudgets TrackerOptions::Budgets() const {
+  const ConfigPreset* preset = FindConfigPreset(config);
+  SWARMCAP_CHECK_MSG(preset != nullptr, "unknown config " + config);
+  StageBudgets b = preset->stages;
+  for (int s = 0; s < kNumPartitions; ++s) {
+    if (particles[s] > 0) b[s].particles = particles[s];
+    if (iterations[s] > 0) b[s].iterations = iterations[s];
+  }
+  return b;
+}
+
+double TrackerOptions::P0Scale(double fps) const {
+  if (p0_scale > 0.0) return p0_scale;
+  return fps <= 12.5 ? 2.0 : 1.0;
+}
+
+// Routes each thread's calls to its own StageEvaluator.
+class Tracker::StageObjective : public Objective {
+ public:
+  explicit StageObjective(std::vector<std::unique_ptr<StageEvaluator>>& evaluators) : evaluators_(evaluators) {}
+  double Evaluate(const Eigen::VectorXd& x, int thread) override { return evaluators_[thread]->Evaluate(x); }
+
+ private:
+  std::vector<std::unique_ptr<StageEvaluator>>& evaluators_;
+};
+
+Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const TrackerOptions& options)
+    : model_(model), rig_(rig), fps_(fps), options_(options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError(error);
+  if (!(fps > 0.0) || !std::isfinite(fps)) throw InputError("take.json", 0, "fps", "the frame rate must be > 0");
+  if (rig.num_cameras() < 2) {
+    throw InputError("cameras.json", 0, "cameras", "the tracker needs at least 2 calibrated views");
+  }
+  budgets_ = options.Budgets();
+  p0_scale_ = options.P0Scale(fps);
+  const double f = std::sqrt(p0_scale_);
+  sigma_ = Eigen::VectorXd::Constant(kNumBodyParams, f * options.sigma_angle_rad);
+  sigma_.head<3>().setConstant(f * options.sigma_translation_m);
+
+  likelihood_ = MakeLikelihood(options.likelihood);
+  optimizer_ = MakeOptimizer(options.algorithm);
+  obs_.SetRig(rig);
+
+  const JointLimits& limits = model.limits();
+  const bool bounded = !limits.IsUnbounded();
+  const int torso = model.PartitionIndex(kStageNames[0]);
+  SWARMCAP_CHECK(torso >= 0);
+  const std::vector<int>& root_params = model.partitions()[torso].params;
+  for (int s = 0; s < kNumPartitions; ++s) {
+    const int p = model.PartitionIndex(kStageNames[s]);
+    SWARMCAP_CHECK_MSG(p >= 0, std::string("the body model has no partition ") + kStageNames[s]);
+    Stage& st = stages_[s];
+    std::vector<double> sd;
+    if (s > 0 && options.refine_root) {
+      for (int i : root_params) {
+        st.params.push_back(i);
+        sd.push_back(options.root_refine_factor * sigma_[i]);
+      }
+    }
+    for (int i : model.partitions()[p].params) {
+      st.params.push_back(i);
+      sd.push_back(sigma_[i]);
+    }
+    const int n = static_cast<int>(st.params.size());
+    st.sigma = Eigen::Map<const Eigen::VectorXd>(sd.data(), n);
+    if (bounded) {
+      st.lower.resize(n);
+      st.upper.resize(n);
+      for (int k = 0; k < n; ++k) {
+        st.lower[k] = limits.lower[st.params[k]];
+        st.upper[k] = limits.upper[st.params[k]];
+      }
+    }
+  }
+  for (int t = 0; t < options.threads; ++t) {
+    evaluators_.push_back(std::make_unique<StageEvaluator>(model_, *likelihood_, obs_));
+  }
+}
+
+Tracker::~Tracker() = default;
+
+void Tracker::SetFrame(const Detections& detections, int frame) {
+  if (detections.num_views() != rig_.num_cameras()) {
+    throw InputError("detections.csv", 0, "view",
+                     "the detections have " + std::to_string(detections.num_views()) + " views but the rig has " +
+                         std::to_string(rig_.num_cameras()) + " cameras");
+  }
+  SWARMCAP_CHECK(frame >= 0 && frame < detections.num_frames());
+  obs_.SetFrame(detections, frame);
+}
+
+double Tracker::Cost(const Eigen::VectorXd& q) { return evaluators_[0]->EvaluateFull(q); }
+
+SweepResult Tracker::Sweep(const Eigen::VectorXd& start, double sigma_scale, uint64_t stream) {
+  SWARMCAP_CHECK(start.size() == kNumBodyParams);
+  SWARMCAP_CHECK(sigma_scale > 0.0);
+  SweepResult out;
+  out.q = start;
+  StageObjective objective(evaluators_);
+  for (int s = 0; s < kNumPartitions; ++s) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Stage& st = stages_[s];
+    for (auto& e : evaluators_) {
+      e->SetStage(st.params);
+      e->SetBase(out.q);
+    }
+    SearchSpace space;
+    space.center = out.q;
+    space.params = st.params;
+    space.sigma = sigma_scale * st.sigma;
+    space.lower = st.lower;
+    space.upper = st.upper;
+    OptimizerOptions oo;
+    oo.particles = budgets_[s].particles;
+    oo.iterations = budgets_[s].iterations;
+    oo.threads = options_.threads;
+    oo.include_center = options_.include_center;
+    oo.seed = DeriveSeed(options_.seed, {stream, static_cast<uint64_t>(s)});
+    OptimizerSummary summary = optimizer_->Minimize(objective, space, oo);
+    out.evaluations += summary.evaluations;
+    const double cost = summary.best_cost;
+    out.q = std::move(summary.best);
+    out.cost = cost;
+    out.stage_cost[s] = cost;
+    out.stage_ms[s] = MsSince(t0);
+  }
+  return out;
+}
+
+FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SetFrame(detections, frame);
+  SweepResult r = Sweep(previous, 1.0, static_cast<uint64_t>(frame));
+  FrameEstimate est;
+  est.frame = frame;
+  est.q = std::move(r.q);
+  est.fitness = r.cost;
+  est.evaluations = r.evaluations;
+  est.stage_ms = r.stage_ms;
+  est.ms = MsSince(t0);
+  return est;
+}
+
+TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
+                      const TrackProgress& progress) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError(error);
+  const int n = take.detections.num_frames();
+  if (n <= 0) throw InputError("detections.csv", 0, "frame", "the take has no frame to track");
+  if (take.detections.num_views() != take.rig.num_cameras()) {
+    throw InputError("detections.csv", 0, "view",
+                     "the detections have " + std::to_string(take.detections.num_views()) +
+                         " views but cameras.json has " + std::to_string(take.rig.num_cameras()));
+  }
+  Tracker tracker(model, take.rig, take.info.fps, options);
+  TrackResult out;
+  out.fps = take.info.fps;
+  out.budgets = tracker.budgets();
+  out.p0_scale = tracker.p0_scale();
+  out.sigma_translation_m = tracker.sigma()[0];
+  out.sigma_angle_rad = tracker.sigma()[3];
+  if (options.init == "truth") {
+    out.init = InitializeFromTruth(take, model);
+    tracker.SetFrame(take.detections, 0);
+    out.init.cost = tracker.Cost(out.init.q);
+  } else {
+    out.init = InitializeAuto(tracker, take.detections, 0);
+  }
+  BodyData data(model);
+  Eigen::VectorXd previous = out.init.q;
+  out.frames.reserve(n);
+  for (int f = 0; f < n; ++f) {
+    FrameEstimate est = tracker.TrackFrame(take.detections, f, previous);
+    previous = est.q;
+    ForwardKinematics(model, est.q, &data);
+    out.poses.frames.push_back(f);
+    out.poses.q.push_back(est.q);
+    out.markers.frames.push_back(f);
+    out.markers.positions.push_back(Eigen::Matrix3Xd(data.markers));
+    out.frames.push_back(std::move(est));
+    if (progress) progress(f + 1, n);
+  }
+  return out;
+}
+
+}  // namespace swarmcap

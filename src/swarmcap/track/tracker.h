@@ -1,0 +1,187 @@
+// The paper's tracker (section III): per frame, a zero-velocity Gaussian
+// motion model (eq. 1) centres the search on the previous estimate, and six
+// stages search the body model's partitions in order (torso, left arm,
+// right arm, left leg, right leg, head), each a Minimize of a stochastic
+// optimizer (annealed PSO by default) over that stage's parameters. In
+// stages 2-6 the root's six parameters are searched again with sigma scaled
+// by root_refine_factor (1/10) around the current root (III, last
+// paragraph), which makes those stages move every marker.
+//
+// Motion model. P0 = diag(sigma^2) with sigma = sigma_angle_rad (0.1 rad,
+// the paper's II.B) for every rotation and sigma_translation_m for the root
+// translation. The paper leaves the translation sigma unstated; we use
+// 0.05 m at 25 fps: the root of the shared walk clips moves 0.05-0.06 m per
+// frame at 25 fps and the runs up to 0.15 m, and an annealed swarm of 10
+// iterations reaches about 3 sigma from its centre (the random part of the
+// velocity is drawn every iteration with variance a_n P0, sum a_n = 6.4 for
+// 10 iterations). At low frame rates the paper doubles P0 (IV.C, 12 fps):
+// with p0_scale = 0 (automatic) P0 is multiplied by 2 when fps <= 12.5 and
+// by 1 otherwise; "doubled" is read literally as the covariance matrix, so
+// every sigma grows by sqrt(2). A p0_scale > 0 replaces the rule.
+//
+// Randomness and threads. Stage s of frame f draws from the stream
+// DeriveSeed(seed, {f, s}) (util/random.h); the optimizer derives its own
+// per-(iteration, particle) streams from that and evaluates particles on
+// `threads` OpenMP threads, each with its own StageEvaluator (a per-thread
+// BodyData and score cache). A run therefore depends on the seed only,
+// never on the thread count.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "swarmcap/body/body_model.h"
+#include "swarmcap/camera/rig.h"
+#include "swarmcap/io/take.h"
+#include "swarmcap/io/take_files.h"
+#include "swarmcap/likelihood/likelihood.h"
+#include "swarmcap/optim/optimizer.h"
+#include "swarmcap/track/init.h"
+#include "swarmcap/track/presets.h"
+
+namespace swarmcap {
+
+class StageEvaluator;
+
+// The stage names, in search order (the partitions of body_model.h).
+inline constexpr std::array<const char*, kNumPartitions> kStageNames = {
+    "torso", "left_arm", "right_arm", "left_leg", "right_leg", "head"};
+
+struct TrackerOptions {
+  std::string algorithm = "apso";  // MakeOptimizer: "apso" (the paper's) or "pso"
+  LikelihoodOptions likelihood;    // "robust" (ours) or "epipolar" (the paper's)
+  std::string config = "base";     // a preset of presets.h
+  // Per-stage overrides of the preset (stage order); 0 keeps the preset's.
+  std::array<int, kNumPartitions> particles{};
+  std::array<int, kNumPartitions> iterations{};
+
+  double sigma_angle_rad = 0.1;      // motion-model sd of every rotation at 25 fps; > 0
+  double sigma_translation_m = 0.05;  // motion-model sd of the root translation at 25 fps; > 0
+  double p0_scale = 0.0;             // 0: automatic (x2 when fps <= 12.5); > 0: P0 multiplied by this
+
+  bool refine_root = true;           // search the root again in stages 2-6
+  double root_refine_factor = 0.1;   // its sigma factor there; (0, 1]
+  // Particle 0 of every stage starts at the stage's centre
+  // (OptimizerOptions::include_center), so a stage never makes the estimate
+  // worse; false samples every particle, as the paper does.
+  bool include_center = true;
+
+  int threads = 1;     // >= 1
+  uint64_t seed = 1;
+  std::string init = "truth";  // "truth" | "auto" (init.h)
+  AutoInitOptions auto_init;
+
+  bool IsValid(std::string* error) const;
+  // The preset's budgets with the overrides applied (the options must be valid).
+  StageBudgets Budgets() const;
+  // The factor applied to P0 at this frame rate.
+  double P0Scale(double fps) const;
+};
+
+// One frame's estimate.
+struct FrameEstimate {
+  int frame = 0;
+  Eigen::VectorXd q;          // the pose (kNumBodyParams)
+  double fitness = 0.0;       // its cost (1/M) sum_m s_m, lower is better
+  long evaluations = 0;       // likelihood evaluations spent on the frame
+  double ms = 0.0;            // wall time of the frame
+  std::array<double, kNumPartitions> stage_ms{};
+};
+
+// One pass of the six stages.
+struct SweepResult {
+  Eigen::VectorXd q;
+  double cost = 0.0;
+  long evaluations = 0;
+  std::array<double, kNumPartitions> stage_ms{};
+  std::array<double, kNumPartitions> stage_cost{};
+};
+
+class Tracker {
+ public:
+  // `model` and `rig` must outlive the tracker. Throws UsageError for
+  // invalid options and InputError for a rig without cameras.
+  Tracker(const BodyModel& model, const Rig& rig, double fps, const TrackerOptions& options);
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // Prepares frame `frame` of `detections` (its views must match the rig;
+  // InputError otherwise).
+  void SetFrame(const Detections& detections, int frame);
+  // The cost of q on the current frame (a full evaluation).
+  double Cost(const Eigen::VectorXd& q);
+  // The six stages once, from `start`, on the current frame, with every
+  // sigma multiplied by sigma_scale; stage s draws from
+  // DeriveSeed(seed, {stream, s}).
+  SweepResult Sweep(const Eigen::VectorXd& start, double sigma_scale, uint64_t stream);
+  // SetFrame + Sweep(previous, 1, frame), timed: the tracker's step.
+  FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
+
+  const BodyModel& model() const { return model_; }
+  const Rig& rig() const { return rig_; }
+  double fps() const { return fps_; }
+  const TrackerOptions& options() const { return options_; }
+  const StageBudgets& budgets() const { return budgets_; }
+  double p0_scale() const { return p0_scale_; }
+  // The motion model's sd of every parameter at this frame rate (P0 = diag(sigma^2)).
+  const Eigen::VectorXd& sigma() const { return sigma_; }
+  // The parameters searched by each stage (root refinement included) and their sds.
+  const std::vector<int>& stage_params(int stage) const { return stages_[stage].params; }
+  const Eigen::VectorXd& stage_sigma(int stage) const { return stages_[stage].sigma; }
+  const FrameObservations& observations() const { return obs_; }
+  const Likelihood& likelihood() const { return *likelihood_; }
+
+ private:
+  struct Stage {
+    std::vector<int> params;
+    Eigen::VectorXd sigma;
+    Eigen::VectorXd lower, upper;  // empty when the model has no limits
+  };
+  class StageObjective;
+
+  const BodyModel& model_;
+  const Rig& rig_;
+  double fps_;
+  TrackerOptions options_;
+  StageBudgets budgets_;
+  double p0_scale_ = 1.0;
+  Eigen::VectorXd sigma_;
+  std::array<Stage, kNumPartitions> stages_;
+  std::unique_ptr<Likelihood> likelihood_;
+  std::unique_ptr<Optimizer> optimizer_;
+  FrameObservations obs_;
+  std::vector<std::unique_ptr<StageEvaluator>> evaluators_;  // one per thread
+};
+
+// The whole take, in memory.
+struct TrackResult {
+  // The settings in force (they depend on the take's frame rate).
+  double fps = 0.0;
+  StageBudgets budgets{};
+  double p0_scale = 1.0;
+  double sigma_translation_m = 0.0;  // after p0_scale
+  double sigma_angle_rad = 0.0;      // after p0_scale
+  InitResult init;
+  PoseTrack poses;
+  MarkerTrack markers;
+  std::vector<FrameEstimate> frames;
+};
+
+// Called after every frame with (frames done, total).
+using TrackProgress = std::function<void(int, int)>;
+
+// Initialises at frame 0 (options.init) and tracks every frame of the take.
+// Throws UsageError for invalid options, InputError for a take it cannot
+// track (views that do not match the rig, no frame, init truth without
+// truth).
+TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
+                      const TrackProgress& progress = {});
+
+}  // namespace swarmcap

@@ -1,0 +1,343 @@
+#include "swarmcap/track/tracker.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/body/joint_mapping.h"
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/body/source_markers.h"
+#include "swarmcap/eval/metrics.h"
+#include "swarmcap/io/bvh.h"
+#include "swarmcap/synth/synthesize.h"
+#include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/track/track_output.h"
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/text.h"
+
+namespace swarmcap {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TempDir(const std::string& name) {
+  fs::path p = fs::temp_directory_path() / ("swarmcap_tracker_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  return p.string();
+}
+
+// A short built-in take whose truth is exactly representable by the model.
+struct Fixture {
+  Take take;
+  std::unique_ptr<BodyModel> model;
+};
+
+std::unique_ptr<Fixture> MakeFixture(const std::string& motion = "builtin:walk", double duration_s = 0.6,
+                                     double fps = 25.0) {
+  auto fx = std::make_unique<Fixture>();
+  SynthOptions o;
+  o.motion = motion;
+  o.builtin_duration_s = duration_s;
+  o.fps = fps;
+  o.truth = "model";
+  fx->take = Synthesize(o);
+  fx->model = std::make_unique<BodyModel>(BuildTakeBodyModel(fx->take));
+  return fx;
+}
+
+double MeanErrorMm(const Take& take, const MarkerTrack& estimate) {
+  return Evaluate(*take.truth, estimate).mean_mm;
+}
+
+TEST(TrackerOptions, DefaultsAreThePapersAndValid) {
+  TrackerOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  EXPECT_EQ(o.algorithm, "apso");
+  EXPECT_EQ(o.config, "base");
+  EXPECT_EQ(o.sigma_angle_rad, 0.1);
+  EXPECT_EQ(o.root_refine_factor, 0.1);
+  EXPECT_TRUE(o.refine_root);
+  EXPECT_EQ(o.init, "truth");
+  o.algorithm = "pso";
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+}
+
+TEST(TrackerOptions, BadValuesAreRejectedWithAReason) {
+  auto rejects = [](auto edit, const char* what) {
+    TrackerOptions o;
+    edit(o);
+    std::string error;
+    EXPECT_FALSE(o.IsValid(&error)) << what;
+    EXPECT_FALSE(error.empty()) << what;
+    EXPECT_THROW(TrackTake(Take{}, *static_cast<const BodyModel*>(nullptr), o), UsageError) << what;
+  };
+  rejects([](TrackerOptions& o) { o.algorithm = "apf"; }, "algorithm");
+  rejects([](TrackerOptions& o) { o.config = "config4"; }, "config");
+  rejects([](TrackerOptions& o) { o.likelihood.type = "chamfer"; }, "likelihood");
+  rejects([](TrackerOptions& o) { o.particles[0] = -1; }, "particles");
+  rejects([](TrackerOptions& o) { o.iterations[5] = -2; }, "iterations");
+  rejects([](TrackerOptions& o) { o.sigma_angle_rad = 0; }, "sigma angle");
+  rejects([](TrackerOptions& o) { o.sigma_translation_m = -0.1; }, "sigma translation");
+  rejects([](TrackerOptions& o) { o.sigma_translation_m = NAN; }, "sigma translation nan");
+  rejects([](TrackerOptions& o) { o.p0_scale = -1; }, "p0 scale");
+  rejects([](TrackerOptions& o) { o.root_refine_factor = 0; }, "root factor 0");
+  rejects([](TrackerOptions& o) { o.root_refine_factor = 1.5; }, "root factor 1.5");
+  rejects([](TrackerOptions& o) { o.threads = 0; }, "threads");
+  rejects([](TrackerOptions& o) { o.init = "gt"; }, "init");
+  rejects([](TrackerOptions& o) { o.auto_init.yaw_hypotheses = 0; }, "yaw hypotheses");
+  rejects([](TrackerOptions& o) { o.auto_init.triangulation.min_views = 1; }, "min views");
+}
+
+TEST(TrackerOptions, BudgetsArePresetsWithOverrides) {
+  TrackerOptions o;
+  StageBudgets b = o.Budgets();
+  EXPECT_EQ(b[0].particles, 80);
+  EXPECT_EQ(b[4].iterations, 10);
+  EXPECT_EQ(b[5].particles, 30);
+  o.config = "config3";
+  o.particles[2] = 7;
+  o.iterations[5] = 3;
+  b = o.Budgets();
+  EXPECT_EQ(b[0].particles, 400);
+  EXPECT_EQ(b[0].iterations, 2);
+  EXPECT_EQ(b[2].particles, 7);
+  EXPECT_EQ(b[2].iterations, 2);
+  EXPECT_EQ(b[5].particles, 30);
+  EXPECT_EQ(b[5].iterations, 3);
+}
+
+TEST(TrackerOptions, P0IsDoubledAtTwelveFps) {
+  TrackerOptions o;
+  EXPECT_EQ(o.P0Scale(25.0), 1.0);
+  EXPECT_EQ(o.P0Scale(13.0), 1.0);
+  EXPECT_EQ(o.P0Scale(12.5), 2.0);
+  EXPECT_EQ(o.P0Scale(12.0), 2.0);
+  o.p0_scale = 3.0;
+  EXPECT_EQ(o.P0Scale(25.0), 3.0);
+  EXPECT_EQ(o.P0Scale(12.0), 3.0);
+}
+
+TEST(Tracker, StagesSearchThePartitionsWithTheRootRefinedAtATenthOfSigma) {
+  const auto fx = MakeFixture("builtin:walk", 0.2);
+  TrackerOptions o;
+  Tracker t(*fx->model, fx->take.rig, 25.0, o);
+  ASSERT_EQ(t.stage_params(0).size(), 6u);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(t.stage_params(0)[i], i);
+    EXPECT_DOUBLE_EQ(t.stage_sigma(0)[i], i < 3 ? 0.05 : 0.1);
+  }
+  for (int s = 1; s < kNumPartitions; ++s) {
+    const BodyPartition& part = fx->model->partitions()[fx->model->PartitionIndex(kStageNames[s])];
+    ASSERT_EQ(t.stage_params(s).size(), 6 + part.params.size()) << kStageNames[s];
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_EQ(t.stage_params(s)[i], i);
+      EXPECT_DOUBLE_EQ(t.stage_sigma(s)[i], i < 3 ? 0.005 : 0.01);
+    }
+    for (size_t k = 0; k < part.params.size(); ++k) {
+      EXPECT_EQ(t.stage_params(s)[6 + k], part.params[k]);
+      EXPECT_DOUBLE_EQ(t.stage_sigma(s)[6 + k], 0.1);
+    }
+  }
+  EXPECT_EQ(t.stage_params(1).size(), 15u);  // left arm: 9 + the root's 6
+  EXPECT_EQ(t.stage_params(5).size(), 9u);   // head: 3 + 6
+
+  o.refine_root = false;
+  Tracker plain(*fx->model, fx->take.rig, 12.0, o);
+  EXPECT_EQ(plain.stage_params(1).size(), 9u);
+  EXPECT_EQ(plain.stage_params(5).size(), 3u);
+  EXPECT_EQ(plain.p0_scale(), 2.0);
+  EXPECT_DOUBLE_EQ(plain.stage_sigma(1)[0], 0.1 * std::sqrt(2.0));
+  EXPECT_DOUBLE_EQ(plain.sigma()[0], 0.05 * std::sqrt(2.0));
+}
+
+TEST(Tracker, TracksAModelTruthTakeFromTheTruthToBelowOneMillimetre) {
+  const auto fx = MakeFixture("builtin:walk", 0.6);
+  TrackerOptions o;
+  const TrackResult r = TrackTake(fx->take, *fx->model, o);
+  ASSERT_EQ(r.poses.size(), fx->take.detections.num_frames());
+  ASSERT_EQ(r.frames.size(), static_cast<size_t>(r.poses.size()));
+  const EvalResult e = Evaluate(*fx->take.truth, r.markers);
+  EXPECT_LT(e.mean_mm, 1.0);
+  EXPECT_EQ(e.mmta_pct, 100.0);
+  EXPECT_EQ(r.init.mode, "truth");
+  EXPECT_LT(r.init.fit_rms_mm, 0.01);
+  for (const FrameEstimate& f : r.frames) {
+    EXPECT_EQ(f.evaluations, 5 * 800 + 300) << "frame " << f.frame;
+    EXPECT_GE(f.fitness, 0.0);
+    EXPECT_GT(f.ms, 0.0);
+    EXPECT_EQ(f.q.size(), kNumBodyParams);
+  }
+}
+
+TEST(Tracker, FitnessIsTheFullCostOfTheEstimate) {
+  const auto fx = MakeFixture("builtin:wave", 0.2);
+  TrackerOptions o;
+  const TrackResult r = TrackTake(fx->take, *fx->model, o);
+  Tracker t(*fx->model, fx->take.rig, 25.0, o);
+  for (const FrameEstimate& f : r.frames) {
+    t.SetFrame(fx->take.detections, f.frame);
+    EXPECT_NEAR(t.Cost(f.q), f.fitness, 1e-12 * (1 + f.fitness)) << f.frame;
+  }
+}
+
+TEST(Tracker, ResultsDoNotDependOnTheThreadCount) {
+  const auto fx = MakeFixture("builtin:jump", 0.2);
+  TrackerOptions o;
+  o.seed = 7;
+  o.threads = 1;
+  const TrackResult one = TrackTake(fx->take, *fx->model, o);
+  o.threads = 3;
+  const TrackResult three = TrackTake(fx->take, *fx->model, o);
+  ASSERT_EQ(one.poses.size(), three.poses.size());
+  for (int f = 0; f < one.poses.size(); ++f) {
+    EXPECT_TRUE(one.poses.q[f] == three.poses.q[f]) << "frame " << f;
+    EXPECT_EQ(one.frames[f].fitness, three.frames[f].fitness) << "frame " << f;
+  }
+  // And the seed matters.
+  o.seed = 8;
+  const TrackResult other = TrackTake(fx->take, *fx->model, o);
+  EXPECT_FALSE(other.poses.q.back() == one.poses.q.back());
+}
+
+TEST(Tracker, DetectionsThatDoNotMatchTheRigAreInputErrors) {
+  auto fx = MakeFixture("builtin:walk", 0.2);
+  TrackerOptions o;
+  Take bad = fx->take;
+  bad.rig.cameras.pop_back();
+  EXPECT_THROW(TrackTake(bad, *fx->model, o), InputError);
+  Take no_truth = fx->take;
+  no_truth.truth.reset();
+  EXPECT_THROW(TrackTake(no_truth, *fx->model, o), InputError);
+}
+
+TEST(Tracker, TheEpipolarLikelihoodAndClassicPsoRun) {
+  const auto fx = MakeFixture("builtin:walk", 0.2);
+  TrackerOptions o;
+  o.likelihood.type = "epipolar";
+  o.algorithm = "pso";
+  const TrackResult r = TrackTake(fx->take, *fx->model, o);
+  EXPECT_EQ(r.poses.size(), fx->take.detections.num_frames());
+  // Started at the truth, it cannot be far off after a few frames.
+  EXPECT_LT(MeanErrorMm(fx->take, r.markers), 30.0);
+}
+
+TEST(TrackOutput, SourceFramesReproduceTheModelsMarkers) {
+  const auto fx = MakeFixture("builtin:jump", 0.4);
+  const OracleFitResult fit = FitTakeToTruth(fx->take, *fx->model);
+  const MotionClip clip = EstimateMotionClip(*fx->model, fx->take.subject, fit.poses, 25.0);
+  const SourceMarkerSet markers =
+      SourceMarkerSet::Make(clip.skeleton, MapSkeleton(clip.skeleton, ""));
+  ASSERT_EQ(clip.motion.num_frames(), fit.poses.size());
+  for (int f = 0; f < fit.poses.size(); ++f) {
+    const Eigen::Matrix3Xd m = markers.Compute(clip.skeleton, clip.motion.values.row(f).transpose());
+    EXPECT_LT((m - fit.markers.positions[f]).cwiseAbs().maxCoeff(), 1e-9) << "frame " << f;
+  }
+}
+
+TEST(TrackOutput, TheFolderHoldsEveryFileAndTheBvhMatchesTheMarkers) {
+  const auto fx = MakeFixture("builtin:walk", 0.4);
+  const std::string take_dir = TempDir("take"), out = TempDir("out");
+  WriteTake(fx->take, take_dir);
+  TrackerOptions o;
+  o.threads = 2;
+  int calls = 0;
+  const TrackReport rep = TrackTakeToFolder(take_dir, out, o, "", [&](int done, int total) {
+    ++calls;
+    EXPECT_EQ(done, calls);
+    EXPECT_EQ(total, fx->take.detections.num_frames());
+  });
+  EXPECT_EQ(calls, fx->take.detections.num_frames());
+  for (const char* f : {"poses.csv", "markers.csv", "motion.bvh", "frames.csv", "summary.json"}) {
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  }
+  const nlohmann::json s = nlohmann::json::parse(ReadFileToString(out + "/summary.json"));
+  for (const char* k : {"algorithm", "likelihood", "config", "seed", "threads", "init", "frames",
+                        "evaluations_per_frame", "median_ms", "p95_ms", "stage_ms", "eval", "stages",
+                        "motion_model"}) {
+    EXPECT_TRUE(s.contains(k)) << k;
+  }
+  EXPECT_EQ(s["algorithm"], "apso");
+  EXPECT_EQ(s["likelihood"], "robust");
+  EXPECT_EQ(s["config"], "base");
+  EXPECT_EQ(s["threads"], 2);
+  EXPECT_EQ(s["init"]["mode"], "truth");
+  EXPECT_EQ(s["frames"], fx->take.detections.num_frames());
+  EXPECT_EQ(s["evaluations_per_frame"]["budget"], 4300);
+  for (const char* stage : kStageNames) EXPECT_TRUE(s["stage_ms"].contains(stage)) << stage;
+  EXPECT_TRUE(s["eval"]["mean_mm"].is_number());
+  EXPECT_NEAR(s["eval"]["mean_mm"].get<double>(), rep.eval->mean_mm, 1e-12);
+
+  const std::vector<std::string> lines = SplitLines(ReadFileToString(out + "/frames.csv"));
+  EXPECT_EQ(lines[0], "frame,fitness,evaluations,ms");
+  EXPECT_GE(static_cast<int>(lines.size()), fx->take.detections.num_frames() + 1);
+
+  // motion.bvh, read back, gives markers.csv.
+  const MarkerTrack est = ReadMarkerCsv(out + "/markers.csv");
+  const PoseTrack poses = ReadPoseCsv(out + "/poses.csv", kNumBodyParams);
+  ASSERT_EQ(est.size(), fx->take.detections.num_frames());
+  ASSERT_EQ(poses.size(), est.size());
+  MotionReadOptions ro;
+  ro.units = "m";
+  const MotionClip bvh = ReadBvh(out + "/motion.bvh", ro);
+  ASSERT_EQ(bvh.motion.num_frames(), est.size());
+  EXPECT_NEAR(bvh.motion.fps(), 25.0, 1e-6);
+  const SourceMarkerSet sm = SourceMarkerSet::Make(bvh.skeleton, MapSkeleton(bvh.skeleton, ""));
+  double worst = 0;
+  for (int f = 0; f < est.size(); ++f) {
+    const Eigen::Matrix3Xd m = sm.Compute(bvh.skeleton, bvh.motion.values.row(f).transpose());
+    worst = std::max(worst, (m - est.positions[f]).colwise().norm().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-3);
+
+  // A second run replaces the folder (it holds summary.json).
+  EXPECT_NO_THROW(TrackTakeToFolder(take_dir, out, o));
+  fs::remove_all(take_dir);
+  fs::remove_all(out);
+}
+
+int CountEntries(const fs::path& dir) {
+  int n = 0;
+  for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++n;
+  return n;
+}
+
+TEST(TrackOutput, ABadTakeLeavesNothingBehind) {
+  const auto fx = MakeFixture("builtin:walk", 0.2);
+  const std::string root = TempDir("bad");
+  fs::create_directories(root);
+  const std::string take_dir = root + "/take", out = root + "/out";
+  WriteTake(fx->take, take_dir);
+  // take.json names one view fewer than cameras.json holds.
+  nlohmann::json info = nlohmann::json::parse(ReadFileToString(take_dir + "/take.json"));
+  info["views"].erase(info["views"].size() - 1);
+  WriteFileAtomically(take_dir + "/take.json", info.dump(2));
+  TrackerOptions o;
+  EXPECT_THROW(TrackTakeToFolder(take_dir, out, o), InputError);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(CountEntries(root), 1);  // only the take: no staging folder left
+
+  // A take without truth and --init truth: also nothing written.
+  WriteTake(fx->take, take_dir);
+  fs::remove(take_dir + "/truth.csv");
+  EXPECT_THROW(TrackTakeToFolder(take_dir, out, o), InputError);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(CountEntries(root), 1);
+
+  // An existing folder that is not an output folder is never replaced.
+  WriteTake(fx->take, take_dir);
+  fs::create_directories(out);
+  WriteFileAtomically(out + "/notes.txt", "mine");
+  EXPECT_THROW(TrackTakeToFolder(take_dir, out, o), InputError);
+  EXPECT_EQ(ReadFileToString(out + "/notes.txt"), "mine");
+  EXPECT_EQ(CountEntries(root), 2);
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace swarmcap
