@@ -128,7 +128,9 @@ TEST(FrameObservations, NearestEqualsBruteForceOnRandomPoints) {
           if (ref >= 0) {
             const double r = std::sqrt(d2_ref);
             const int got_r = obs.NearestWithin(view, q, r, &d2);
-            if (r * r >= d2_ref) EXPECT_EQ(got_r, ref);
+            if (r * r >= d2_ref) {
+              EXPECT_EQ(got_r, ref);
+            }
           }
         }
       }
@@ -184,7 +186,9 @@ TEST(FrameObservations, FundamentalMatricesAndUndistortionOfADistortedRig) {
       ASSERT_TRUE(obs.projector(v).Project(points[k], &ideal));
       EXPECT_LT((obs.undistorted(v).col(k) - ideal).norm(), 1e-6);
       // The distorted detection itself is far from the ideal pixel.
-      if (k == 0) EXPECT_GT((det.At(0, v).col(k) - ideal).norm(), 0.01);
+      if (k == 0) {
+        EXPECT_GT((det.At(0, v).col(k) - ideal).norm(), 0.01);
+      }
     }
   }
   for (int i = 0; i < 4; ++i) {

@@ -75,7 +75,6 @@ TEST(TrackerOptions, BadValuesAreRejectedWithAReason) {
     std::string error;
     EXPECT_FALSE(o.IsValid(&error)) << what;
     EXPECT_FALSE(error.empty()) << what;
-    EXPECT_THROW(TrackTake(Take{}, *static_cast<const BodyModel*>(nullptr), o), UsageError) << what;
   };
   rejects([](TrackerOptions& o) { o.algorithm = "apf"; }, "algorithm");
   rejects([](TrackerOptions& o) { o.config = "config4"; }, "config");
@@ -121,6 +120,16 @@ TEST(TrackerOptions, P0IsDoubledAtTwelveFps) {
   o.p0_scale = 3.0;
   EXPECT_EQ(o.P0Scale(25.0), 3.0);
   EXPECT_EQ(o.P0Scale(12.0), 3.0);
+}
+
+TEST(Tracker, InvalidOptionsAreUsageErrors) {
+  const auto fx = MakeFixture("builtin:walk", 0.1);
+  TrackerOptions o;
+  o.config = "huge";
+  EXPECT_THROW(Tracker(*fx->model, fx->take.rig, 25.0, o), UsageError);
+  EXPECT_THROW(TrackTake(fx->take, *fx->model, o), UsageError);
+  o = TrackerOptions();
+  EXPECT_THROW(Tracker(*fx->model, fx->take.rig, 0.0, o), InputError);
 }
 
 TEST(Tracker, StagesSearchThePartitionsWithTheRootRefinedAtATenthOfSigma) {

@@ -1,0 +1,92 @@
+#include "swarmcap/track/init.h"
+
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "swarmcap/eval/metrics.h"
+#include "swarmcap/synth/synthesize.h"
+#include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/track/tracker.h"
+#include "swarmcap/util/error.h"
+
+namespace swarmcap {
+namespace {
+
+Take MakeTake(const std::string& motion, double duration_s, double fp_pct = 0.0, double dr = 1.0) {
+  SynthOptions o;
+  o.motion = motion;
+  o.builtin_duration_s = duration_s;
+  o.truth = "model";
+  o.false_positives_pct = fp_pct;
+  o.detection_rate = dr;
+  return Synthesize(o);
+}
+
+// The distance from p to the nearest truth marker of frame 0.
+double NearestMarkerM(const Take& take, const Eigen::Vector3d& p) {
+  return (take.truth->positions[0].colwise() - p).colwise().norm().minCoeff();
+}
+
+TEST(TriangulateDetections, FindsEveryMarkerOfACleanFrame) {
+  const Take take = MakeTake("builtin:walk", 0.1);
+  const std::vector<TriangulatedPoint> pts = TriangulateDetections(take.rig, take.detections, 0);
+  EXPECT_EQ(pts.size(), static_cast<size_t>(kNumMarkers));
+  for (const TriangulatedPoint& p : pts) {
+    EXPECT_LT(NearestMarkerM(take, p.position), 1e-6);
+    EXPECT_GE(p.views, 3);
+    EXPECT_LT(p.rms_px, 1e-3);
+  }
+}
+
+TEST(TriangulateDetections, IgnoresClutterAndSurvivesMisses) {
+  const Take take = MakeTake("builtin:walk", 0.1, 40.0, 0.9);
+  const std::vector<TriangulatedPoint> pts = TriangulateDetections(take.rig, take.detections, 0);
+  EXPECT_GE(pts.size(), 12u);
+  int far = 0;
+  for (const TriangulatedPoint& p : pts) far += NearestMarkerM(take, p.position) > 0.01;
+  EXPECT_LE(far, 1);
+}
+
+TEST(TriangulateDetections, NoDetectionsNoPoints) {
+  Take take = MakeTake("builtin:walk", 0.1);
+  for (int v = 0; v < take.detections.num_views(); ++v) take.detections.Mutable(0, v).resize(2, 0);
+  EXPECT_TRUE(TriangulateDetections(take.rig, take.detections, 0).empty());
+}
+
+TEST(InitializeFromTruth, IsTheOracleFitOfFrameZero) {
+  const Take take = MakeTake("builtin:wave", 0.1);
+  const BodyModel model = BuildTakeBodyModel(take);
+  const InitResult r = InitializeFromTruth(take, model);
+  const OracleFitResult fit = FitTakeToTruth(take, model);
+  EXPECT_EQ(r.mode, "truth");
+  EXPECT_TRUE(r.q.isApprox(fit.poses.q[0], 1e-12));
+  EXPECT_NEAR(r.fit_rms_mm, fit.rms_mm[0], 1e-9);
+  Take no_truth = take;
+  no_truth.truth.reset();
+  EXPECT_THROW(InitializeFromTruth(no_truth, model), InputError);
+}
+
+TEST(InitializeAuto, FindsTheSubjectWithoutGroundTruth) {
+  const Take take = MakeTake("builtin:walk", 0.3);
+  const BodyModel model = BuildTakeBodyModel(take);
+  TrackerOptions o;
+  o.init = "auto";
+  Tracker tracker(model, take.rig, take.info.fps, o);
+  const InitResult r = InitializeAuto(tracker, take.detections, 0);
+  EXPECT_EQ(r.mode, "auto");
+  EXPECT_EQ(r.triangulated_points, kNumMarkers);
+  EXPECT_EQ(static_cast<int>(r.hypothesis_cost.size()), o.auto_init.yaw_hypotheses);
+  EXPECT_GE(r.best_hypothesis, 0);
+  EXPECT_GT(r.evaluations, 0);
+  // The root guess is near the true pelvis.
+  EXPECT_LT((r.root_guess - take.truth->positions[0].col(kPelvis)).norm(), 0.15);
+  // And the whole take tracks from it.
+  const TrackResult t = TrackTake(take, model, o);
+  const EvalResult e = Evaluate(*take.truth, t.markers);
+  EXPECT_GE(e.mmta_pct, 95.0);
+  EXPECT_LT(e.mean_mm, 20.0);
+}
+
+}  // namespace
+}  // namespace swarmcap
