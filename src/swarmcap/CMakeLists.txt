@@ -1,6 +1,6 @@
 # Modules, lowest layer first: a module links only modules listed before it.
-#   util -> geometry -> camera, body -> io -> optim -> synth -> eval -> track -> exe
-foreach(_m util geometry camera body io optim synth eval track)
+#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> eval -> track -> exe
+foreach(_m util geometry camera body io optim synth likelihood eval track)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_m}/CMakeLists.txt)
     add_subdirectory(${_m})
   endif()

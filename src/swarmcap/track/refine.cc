@@ -1,0 +1,166 @@
+#include "swarmcap/track/refine.h"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/util/error.h"
+
+namespace swarmcap {
+
+bool RefineOptions::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (max_iterations < 1) return fail("refine: max_iterations must be >= 1");
+  if (!(gate_px > 0.0)) return fail("refine: gate_px must be > 0");
+  if (!(huber_px > 0.0)) return fail("refine: huber_px must be > 0");
+  if (!(prior_weight >= 0.0)) return fail("refine: prior_weight must be >= 0");
+  if (min_views < 1) return fail("refine: min_views must be >= 1");
+  return true;
+}
+
+namespace {
+
+struct Pair {
+  int marker, view;
+  Eigen::Vector2d detection;
+};
+
+// Undistorted projection and its Jacobian with respect to the world point.
+bool ProjectWithJacobian(const CameraProjector& p, const Eigen::Vector3d& x, Eigen::Vector2d* px,
+                         Eigen::Matrix<double, 2, 3>* jac) {
+  const double xc = p.r[0] * x.x() + p.r[1] * x.y() + p.r[2] * x.z() + p.t[0];
+  const double yc = p.r[3] * x.x() + p.r[4] * x.y() + p.r[5] * x.z() + p.t[1];
+  const double zc = p.r[6] * x.x() + p.r[7] * x.y() + p.r[8] * x.z() + p.t[2];
+  if (!(zc > 1e-6)) return false;
+  const double iz = 1.0 / zc;
+  (*px) << p.fx * xc * iz + p.skew * yc * iz + p.cx, p.fy * yc * iz + p.cy;
+  Eigen::Matrix<double, 2, 3> d_cam;
+  d_cam << p.fx * iz, p.skew * iz, -(p.fx * xc + p.skew * yc) * iz * iz, 0.0, p.fy * iz, -p.fy * yc * iz * iz;
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(p.r);
+  *jac = d_cam * r;
+  return true;
+}
+
+void Associate(const FrameObservations& obs, const BodyData& data, const RefineOptions& o,
+               std::vector<Pair>* pairs) {
+  pairs->clear();
+  for (int m = 0; m < kNumMarkers; ++m) {
+    const size_t first = pairs->size();
+    for (int v = 0; v < obs.num_views(); ++v) {
+      Eigen::Vector2d px;
+      if (!obs.projector(v).Project(data.markers.col(m), &px)) continue;
+      double d2;
+      const int k = obs.NearestWithin(v, px, o.gate_px, &d2);
+      if (k >= 0) pairs->push_back({m, v, obs.undistorted(v).col(k)});
+    }
+    if (static_cast<int>(pairs->size() - first) < o.min_views) pairs->resize(first);
+  }
+}
+
+// Cauchy kernel: rho(r) = h^2 log(1 + r^2 / h^2); its IRLS weight
+// 1 / (1 + r^2 / h^2) lets a wrong association fade out instead of pulling.
+double RobustCost(double r2, double h) { return h * h * std::log1p(r2 / (h * h)); }
+
+// Robust cost of the pairs at the pose in `data`, plus the prior.
+double Cost(const FrameObservations& obs, const BodyData& data, const std::vector<Pair>& pairs,
+            const RefineOptions& o) {
+  double c = 0.0;
+  for (const Pair& p : pairs) {
+    Eigen::Vector2d px;
+    if (!obs.projector(p.view).Project(data.markers.col(p.marker), &px)) {
+      c += RobustCost(o.gate_px * o.gate_px, o.huber_px);
+      continue;
+    }
+    c += RobustCost((px - p.detection).squaredNorm(), o.huber_px);
+  }
+  return c;
+}
+
+double Rms(const FrameObservations& obs, const BodyData& data, const std::vector<Pair>& pairs) {
+  if (pairs.empty()) return 0.0;
+  double s = 0.0;
+  for (const Pair& p : pairs) {
+    Eigen::Vector2d px;
+    if (obs.projector(p.view).Project(data.markers.col(p.marker), &px)) s += (px - p.detection).squaredNorm();
+  }
+  return std::sqrt(s / pairs.size());
+}
+
+}  // namespace
+
+RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
+                         Eigen::VectorXd* q, BodyData* data) {
+  std::string error;
+  SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
+  model.Check(*data);
+  RefineSummary summary;
+  ForwardKinematics(model, *q, data);
+  std::vector<Pair> pairs;
+  pairs.reserve(kNumMarkers * obs.num_views());
+  Associate(obs, *data, options, &pairs);
+  summary.initial_rms_px = Rms(obs, *data, pairs);
+  summary.pairs = static_cast<int>(pairs.size());
+  if (pairs.empty()) return summary;
+
+  const Eigen::VectorXd q0 = *q;
+  const double w2 = options.prior_weight * options.prior_weight;
+  Eigen::MatrixXd jac(3 * kNumMarkers, kNumBodyParams);
+  Eigen::MatrixXd jtj(kNumBodyParams, kNumBodyParams);
+  Eigen::VectorXd jtr(kNumBodyParams), step(kNumBodyParams), trial(kNumBodyParams);
+  Eigen::Matrix<double, 2, kNumBodyParams> jp;
+  BodyData trial_data(model);
+  double lambda = 1e-3;
+  double cost = Cost(obs, *data, pairs, options) + w2 * (*q - q0).squaredNorm();
+  for (int it = 0; it < options.max_iterations; ++it) {
+    MarkerJacobian(model, *data, &jac);
+    jtj.setZero();
+    jtr.setZero();
+    for (const Pair& p : pairs) {
+      Eigen::Vector2d px;
+      Eigen::Matrix<double, 2, 3> jproj;
+      if (!ProjectWithJacobian(obs.projector(p.view), data->markers.col(p.marker), &px, &jproj)) continue;
+      const Eigen::Vector2d r = px - p.detection;
+      const double w = 1.0 / (1.0 + r.squaredNorm() / (options.huber_px * options.huber_px));  // IRLS weight
+      jp.noalias() = jproj * jac.middleRows<3>(3 * p.marker);
+      jtj.noalias() += w * jp.transpose() * jp;
+      jtr.noalias() += w * jp.transpose() * r;
+    }
+    jtj.diagonal().array() += w2;
+    jtr += w2 * (*q - q0);
+    bool improved = false;
+    for (int tries = 0; tries < 8; ++tries) {
+      Eigen::MatrixXd a = jtj;
+      a.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-9);
+      step = a.ldlt().solve(-jtr);
+      trial = *q + step;
+      ForwardKinematics(model, trial, &trial_data);
+      const double new_cost = Cost(obs, trial_data, pairs, options) + w2 * (trial - q0).squaredNorm();
+      if (std::isfinite(new_cost) && new_cost < cost) {
+        *q = trial;
+        *data = trial_data;
+        lambda = std::max(lambda / 3.0, 1e-9);
+        improved = true;
+        break;
+      }
+      lambda *= 4.0;
+    }
+    summary.iterations = it + 1;
+    if (!improved) break;
+    // Re-associate at the new pose and continue from its cost.
+    Associate(obs, *data, options, &pairs);
+    if (pairs.empty()) break;
+    const double before = cost;
+    cost = Cost(obs, *data, pairs, options) + w2 * (*q - q0).squaredNorm();
+    if (std::abs(before - cost) <= 1e-12 * std::max(1.0, before) && step.norm() < 1e-10) break;
+  }
+  summary.pairs = static_cast<int>(pairs.size());
+  summary.final_rms_px = Rms(obs, *data, pairs);
+  return summary;
+}
+
+}  // namespace swarmcap
