@@ -12,6 +12,7 @@ void AddInfoCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);
 void AddFitCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
+void AddTrackCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 
 }  // namespace swarmcap::exe

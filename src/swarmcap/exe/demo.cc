@@ -15,13 +15,25 @@ void AddDemoCommand(CLI::App& app) {
     std::string out = "demo_out";
     std::string motion = "builtin:walk";
     uint64_t seed = 1;
+    std::string likelihood = "robust";
+    std::string init = "truth";
+    int threads = 1;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "demo", "End to end on a built-in motion: synth -> fit (oracle floor) -> eval; writes DIR/take, DIR/fit");
+      "demo",
+      "End to end on a built-in motion: synth -> fit (oracle floor) -> track -> eval; writes DIR/take, DIR/fit, "
+      "DIR/track");
   cmd->add_option("--out", a->out, "output folder")->capture_default_str();
   cmd->add_option("--motion", a->motion, "motion (builtin:NAME or a clip)")->capture_default_str();
   cmd->add_option("--seed", a->seed, "random seed")->capture_default_str();
+  cmd->add_option("--likelihood", a->likelihood, "tracker likelihood: robust or epipolar")
+      ->check(CLI::IsMember({"robust", "epipolar"}))
+      ->capture_default_str();
+  cmd->add_option("--init", a->init, "tracker initialisation: truth or auto")
+      ->check(CLI::IsMember({"truth", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "tracker threads")->capture_default_str();
   cmd->callback([a] {
     std::filesystem::create_directories(a->out);
     const std::string take_dir = a->out + "/take";
@@ -40,9 +52,25 @@ void AddDemoCommand(CLI::App& app) {
     fmt::print("== eval of the fit against truth:\n{}", EvalResultToText(r.eval));
     fmt::print("oracle floor: mean {:.2f} mm, max over frames {:.2f} mm, {:.3f} ms per frame (median)\n",
                r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
+    const std::string track_dir = a->out + "/track";
+    TrackerOptions to;
+    to.likelihood.type = a->likelihood;
+    to.init = a->init;
+    to.seed = a->seed;
+    to.threads = a->threads;
+    fmt::print("== track: {} / {} likelihood / {} config, init {}, seed {}\n", to.algorithm, to.likelihood.type,
+               to.config, to.init, to.seed);
+    const TrackReport t = TrackToFolder(take_dir, track_dir, to, "", false);
+    fmt::print("== eval of the tracker against truth:\n{}", EvalResultToText(*t.eval));
+    fmt::print("tracker ({}): mean {:.2f} mm, max over frames {:.2f} mm, MMTA {:.2f} %, {:.2f} ms per frame "
+               "(median)\n",
+               to.likelihood.type, t.eval->mean_mm, MaxFrameError(*t.eval), t.eval->mmta_pct,
+               t.summary["median_ms"].get<double>());
+    fmt::print("oracle floor:   mean {:.2f} mm, max over frames {:.2f} mm; the tracker is {:.2f} mm above it\n",
+               r.eval.mean_mm, MaxFrameError(r.eval), t.eval->mean_mm - r.eval.mean_mm);
     fmt::print("files: {}/ (take.json cameras.json detections.csv truth.csv subject.bvh), {}/ (poses.csv "
-               "markers.csv frames.csv summary.json)\n",
-               take_dir, fit_dir);
+               "markers.csv frames.csv summary.json), {}/ (the same + motion.bvh)\n",
+               take_dir, fit_dir, track_dir);
   });
 }
 

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddSynthCommand(app);
   swarmcap::exe::AddFitCommand(app);
   swarmcap::exe::AddEvalCommand(app);
+  swarmcap::exe::AddTrackCommand(app);
   swarmcap::exe::AddDemoCommand(app);
   try {
     app.parse(argc, argv);

@@ -1,6 +1,9 @@
 #include "swarmcap/exe/pipeline.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
@@ -72,6 +75,24 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
   std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
   WriteEstimateFolder(out_dir, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
   return report;
+}
+
+TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
+                          const TrackerOptions& options, const std::string& mapping_path, bool quiet) {
+  TrackProgress progress;
+  const bool bar = !quiet && ::isatty(STDERR_FILENO);
+  if (bar) {
+    progress = [](int done, int total) {
+      constexpr int kWidth = 40;
+      const int filled = total > 0 ? done * kWidth / total : kWidth;
+      std::string line(kWidth, ' ');
+      for (int i = 0; i < filled; ++i) line[i] = '#';
+      std::fprintf(stderr, "\rtrack [%s] %d/%d frames", line.c_str(), done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    };
+  }
+  return TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress);
 }
 
 }  // namespace swarmcap::exe

@@ -8,6 +8,8 @@
 #include "swarmcap/body/body_model.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/synth/synthesize.h"
+#include "swarmcap/track/track_output.h"
+#include "swarmcap/track/tracker.h"
 
 namespace swarmcap::exe {
 
@@ -24,6 +26,11 @@ struct FitReport {
 // summary.json to out_dir.
 FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
                       const std::string& mapping_path, LockRule lock_rule = LockRule::kClipMean);
+
+// Tracks a take folder and writes the estimate folder (track/track_output.h);
+// a progress bar on stderr when stderr is a terminal and !quiet.
+TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
+                          const TrackerOptions& options, const std::string& mapping_path, bool quiet);
 
 double Median(std::vector<double> v);
 // The largest per-frame mean error (mm); NaN frames are skipped.

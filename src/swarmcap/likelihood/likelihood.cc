@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -13,59 +15,65 @@ namespace swarmcap {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Margin (px) on the grid's cell boundaries: a point is binned by
-// floor((x - origin) / cell) in floating point, so a bound or a scan range
-// is widened by this much to stay exact whatever the rounding.
-constexpr double kCellEps = 1e-6;
-// The grid has at most this many cells per side (a far-away detection
-// grows the cells instead).
+// A grid has at most this many cells per side (far-away detections grow
+// the cells instead).
 constexpr int kMaxGridSide = 256;
+// Automatic cell sizes (px), at least kMinCellPx. The plain grid: about
+// one detection per cell of the detections' box. The nearest grid: half
+// that (about four cells per detection, ~2-3 candidates per cell near the
+// body), at most kMaxNearestCellPx, over the box grown by
+// kNearestMarginCells cells. The gated grid: half the gate, so a cell's
+// list holds the detections within (gate/2 + 2 gate)^2 of it.
+constexpr double kMinCellPx = 8.0;
+constexpr double kMaxNearestCellPx = 48.0;
+constexpr double kNearestMarginCells = 3.0;
 
-// The cell coordinate of f = (x - origin) * inv_cell, clamped to [0, n-1]
-// (NaN goes to 0).
-inline int ClampCell(double f, int n) {
-  if (!(f > 0.0)) return 0;
-  if (f >= n - 1) return n - 1;
-  return static_cast<int>(f);
+// log(1 + x) for finite x >= 0, without a libm call and with a short
+// dependency chain (the robust kernel is evaluated ~76 times per pose, and
+// a libm log1p, or a long series, makes the evaluation latency-bound).
+// y = 1 + x = 2^e m, m in [1, 2); c = the centre of m's 1/128 interval
+// (tabulated with 1/c and log c); r = m / c - 1, |r| < 2^-8; log y =
+// e ln 2 + log c + log(1 + r), the last by its series to r^5 (truncation
+// < 2e-15). The rounding of 1 + x costs at most ~1.1e-16 absolute, harmless
+// for a cost.
+struct LogTable {
+  static constexpr int kBits = 7;
+  double inv_c[1 << kBits];
+  double log_c[1 << kBits];
+  LogTable() {
+    for (int i = 0; i < (1 << kBits); ++i) {
+      const double c = 1.0 + (i + 0.5) / (1 << kBits);
+      inv_c[i] = 1.0 / c;
+      log_c[i] = std::log(c);
+    }
+  }
+};
+const LogTable kLogTable;
+
+inline double Log1pNonNegative(double x) {
+  constexpr double kLn2 = 6.93147180559945309417e-01;
+  const double y = 1.0 + x;
+  const uint64_t bits = std::bit_cast<uint64_t>(y);
+  const int e = static_cast<int>(bits >> 52) - 1023;  // y >= 1: the sign bit is 0
+  const int i = static_cast<int>(bits >> (52 - LogTable::kBits)) & ((1 << LogTable::kBits) - 1);
+  const double m = std::bit_cast<double>((bits & 0x000fffffffffffffULL) | 0x3ff0000000000000ULL);
+  const double r = m * kLogTable.inv_c[i] - 1.0;
+  const double r2 = r * r;
+  // r - r^2/2 + r^3/3 - r^4/4 + r^5/5, evaluated in two independent halves.
+  const double p = r - 0.5 * r2 + r2 * r * ((1.0 / 3) - 0.25 * r + 0.2 * r2);
+  return (e * kLn2 + kLogTable.log_c[i]) + p;
 }
 
-// Better (squared distance, index) pair: lexicographic, so that ties go to
-// the lowest index whatever order the cells are visited in.
-inline bool Better(double d2, int id, double best_d2, int best_id) {
-  return d2 < best_d2 || (d2 == best_d2 && id < best_id);
-}
-
-// Squared symmetric epipolar distance d_se(a, b)^2 (eq. 5) between pixel a
-// of view i and pixel b of view j: d(F_ij a, b)^2 + d(F_ji b, a)^2 with
-// F_ji = F_ij^T. Both point-line distances share the numerator b~^T F a~.
-// A degenerate line (l1 = l2 = 0) counts 0 if the point is on it, +inf
-// otherwise, as PointLineDistance (geometry/epipolar.h).
-inline double EpipolarDistance2(const Eigen::Matrix3d& f, const double* a, const double* b) {
-  const double l0 = f(0, 0) * a[0] + f(0, 1) * a[1] + f(0, 2);
-  const double l1 = f(1, 0) * a[0] + f(1, 1) * a[1] + f(1, 2);
-  const double l2 = f(2, 0) * a[0] + f(2, 1) * a[1] + f(2, 2);
-  const double e = l0 * b[0] + l1 * b[1] + l2;
-  const double m0 = f(0, 0) * b[0] + f(1, 0) * b[1] + f(2, 0);
-  const double m1 = f(0, 1) * b[0] + f(1, 1) * b[1] + f(2, 1);
-  const double n_j = l0 * l0 + l1 * l1;
-  const double n_i = m0 * m0 + m1 * m1;
-  const double e2 = e * e;
-  if (n_j > 0.0 && n_i > 0.0) return e2 / n_j + e2 / n_i;
-  if (e2 == 0.0) return 0.0;
-  return kInf;
-}
-
-// The extended symmetric epipolar distance (eq. 4) of k points, one per
-// view: sqrt of the sum of d_se^2 over ALL pairs a < b. (The printed limits
-// of eq. 4, i <= k-2 and j <= k-1, would leave the last view out of every
-// pair; we read them as all pairs, 6 for 4 views.)
+// The extended symmetric epipolar distance (eq. 4) of k detections, one
+// per view (views ascending): sqrt of the sum of d_se^2 over ALL pairs
+// a < b. (The printed limits of eq. 4, i <= k-2 and j <= k-1, would leave
+// the last view out of every pair; we read them as all pairs, 6 for 4
+// views.)
 inline double ExtendedEpipolarDistance(const FrameObservations& obs, int k, const int* views,
-                                       const double (*pts)[2]) {
+                                       const int* ids) {
   double sum = 0.0;
   for (int a = 0; a + 1 < k; ++a) {
-    for (int b = a + 1; b < k; ++b) {
-      sum += EpipolarDistance2(obs.fundamental(views[a], views[b]), pts[a], pts[b]);
-    }
+    for (int b = a + 1; b < k; ++b) sum += obs.PairDistance2(views[a], ids[a], views[b], ids[b]);
   }
   return std::sqrt(sum);
 }
@@ -96,23 +104,21 @@ class EpipolarLikelihood final : public Likelihood {
                     std::span<const int> markers, double* scores) const override {
     const int num_views = obs.num_views();
     int views[kMaxLikelihoodViews];
-    double pts[kMaxLikelihoodViews][2];
+    int ids[kMaxLikelihoodViews];
     for (const int m : markers) {
       const double* x = data.markers.col(m).data();
       int k = 0;
       for (int v = 0; v < num_views; ++v) {
         Eigen::Vector2d px;
-        if (!obs.projector(v).Project(x[0], x[1], x[2], &px.x(), &px.y())) continue;
+        if (!obs.Project(v, x, &px.x(), &px.y())) continue;
         double d2;
         const int id = obs.Nearest(v, px, &d2);
         if (id < 0) continue;
-        const double* t = obs.undistorted(v).col(id).data();
-        pts[k][0] = t[0];
-        pts[k][1] = t[1];
         views[k] = v;
+        ids[k] = id;
         ++k;
       }
-      scores[m] = scale_ * ExtendedEpipolarDistance(obs, k, views, pts);
+      scores[m] = scale_ * ExtendedEpipolarDistance(obs, k, views, ids);
     }
   }
 
@@ -127,63 +133,126 @@ class EpipolarLikelihood final : public Likelihood {
 // (= rho(d) / c^2, Cauchy kernel of scale c), or miss / c^2 when no
 // detection is inside the gate or the marker is behind the camera. The
 // score is the mean over all views (so a marker is always compared with
-// the same number of terms), plus epipolar_weight * epipolar_scale *
-// d_se of the gated detections (the views that found one).
+// the same number of terms), plus, with epipolar_weight > 0, that weight
+// times the mean over ALL view pairs of log(1 + d_se^2 / c^2) between the
+// two views' gated detections, a pair with a view that found none costing
+// miss / c^2 like a missed view. (A plain d_se over the gated detections
+// would reward poses that match fewer views: with one match left it is 0.)
 class RobustLikelihood final : public Likelihood {
  public:
   explicit RobustLikelihood(const LikelihoodOptions& o)
       : gate_(o.gate_px),
         inv_c2_(1.0 / (o.kernel_scale_px * o.kernel_scale_px)),
-        epipolar_factor_(o.epipolar_weight * o.epipolar_scale) {
-    const double miss = o.miss_penalty_px2 < 0.0
-                            ? o.kernel_scale_px * o.kernel_scale_px * std::log1p(o.gate_px * o.gate_px * inv_c2_)
-                            : o.miss_penalty_px2;
-    miss_ = miss * inv_c2_;
+        epipolar_weight_(o.epipolar_weight) {
+    const double c2 = o.kernel_scale_px * o.kernel_scale_px;
+    const double miss = o.miss_penalty_px2 < 0.0 ? c2 * std::log1p(o.gate_px * o.gate_px / c2) : o.miss_penalty_px2;
+    miss_ = miss / c2;
   }
   std::string name() const override { return "robust"; }
+  void ConfigureObservations(FrameObservations* obs) const override { obs->set_gate_px(gate_); }
 
   void MarkerScores(const FrameObservations& obs, const BodyData& data,
                     std::span<const int> markers, double* scores) const override {
     const int num_views = obs.num_views();
     const double inv_views = 1.0 / num_views;
-    int views[kMaxLikelihoodViews];
-    double pts[kMaxLikelihoodViews][2];
-    for (const int m : markers) {
-      const double* x = data.markers.col(m).data();
-      double sum = 0.0;
-      int k = 0;
+    const bool fast = obs.gate_px() == gate_;
+    // Views outer (each view's projection and grid stay in registers), in
+    // chunks of up to kNumMarkers markers; d2 < 0 marks a miss.
+    double d2s[kNumMarkers][kMaxLikelihoodViews];
+    int ids[kNumMarkers][kMaxLikelihoodViews];
+    for (size_t first = 0; first < markers.size(); first += kNumMarkers) {
+      const int n = static_cast<int>(std::min<size_t>(kNumMarkers, markers.size() - first));
       for (int v = 0; v < num_views; ++v) {
-        Eigen::Vector2d px;
-        double d2;
-        int id = -1;
-        if (obs.projector(v).Project(x[0], x[1], x[2], &px.x(), &px.y())) {
-          id = obs.NearestWithin(v, px, gate_, &d2);
-        }
-        if (id < 0) {
-          sum += miss_;
-          continue;
-        }
-        sum += std::log1p(d2 * inv_c2_);
-        if (epipolar_factor_ > 0.0) {
-          const double* t = obs.undistorted(v).col(id).data();
-          pts[k][0] = t[0];
-          pts[k][1] = t[1];
-          views[k] = v;
-          ++k;
+        if (fast) {
+          // The same projection as FrameObservations::Project, with P in
+          // registers.
+          const std::array<double, 12> p = obs.projection(v);
+          const FrameObservations::GateGrid grid = obs.gate_grid(v);
+          for (int i = 0; i < n; ++i) {
+            const double* x = data.markers.col(markers[first + i]).data();
+            const double zc = p[8] * x[0] + p[9] * x[1] + p[10] * x[2] + p[11];
+            double d2 = -1.0;
+            int id = -1;
+            if (zc > kMinDepthM) {
+              const double inv_z = 1.0 / zc;
+              const double u = (p[0] * x[0] + p[1] * x[1] + p[2] * x[2] + p[3]) * inv_z;
+              const double w = (p[4] * x[0] + p[5] * x[1] + p[6] * x[2] + p[7]) * inv_z;
+              id = grid.Find(u, w, &d2);
+            }
+            d2s[i][v] = id >= 0 ? d2 : -1.0;
+            ids[i][v] = id;
+          }
+        } else {
+          for (int i = 0; i < n; ++i) {
+            const double* x = data.markers.col(markers[first + i]).data();
+            Eigen::Vector2d px;
+            double d2 = -1.0;
+            int id = -1;
+            if (obs.Project(v, x, &px.x(), &px.y())) id = obs.NearestWithin(v, px, gate_, &d2);
+            d2s[i][v] = id >= 0 ? d2 : -1.0;
+            ids[i][v] = id;
+          }
         }
       }
-      double s = sum * inv_views;
-      if (epipolar_factor_ > 0.0) s += epipolar_factor_ * ExtendedEpipolarDistance(obs, k, views, pts);
-      scores[m] = s;
+      // Then per marker the kernel of each matched view (independent: the
+      // logs overlap instead of forming one chain) and the misses.
+      for (int i = 0; i < n; ++i) {
+        double sum = 0.0;
+        int misses = 0;
+        for (int v = 0; v < num_views; ++v) {
+          if (d2s[i][v] < 0.0) {
+            ++misses;
+          } else {
+            sum += Log1pNonNegative(d2s[i][v] * inv_c2_);
+          }
+        }
+        double s = (sum + misses * miss_) * inv_views;
+        if (epipolar_weight_ > 0.0 && num_views > 1) {
+          double pair_sum = 0.0;
+          for (int a = 0; a + 1 < num_views; ++a) {
+            for (int b = a + 1; b < num_views; ++b) {
+              if (ids[i][a] < 0 || ids[i][b] < 0) {
+                pair_sum += miss_;
+              } else {
+                pair_sum += Log1pNonNegative(obs.PairDistance2(a, ids[i][a], b, ids[i][b]) * inv_c2_);
+              }
+            }
+          }
+          s += epipolar_weight_ * pair_sum * (2.0 / (num_views * (num_views - 1)));
+        }
+        scores[markers[first + i]] = s;
+      }
     }
   }
 
  private:
   double gate_;
   double inv_c2_;
-  double epipolar_factor_;
+  double epipolar_weight_;
   double miss_;  // miss penalty / c^2
 };
+
+// Sizes a grid over [u0, u1] x [v0, v1] with cells of about `cell` px
+// (grown so that neither side exceeds kMaxGridSide cells).
+template <typename Lists>
+void SizeGrid(double u0, double v0, double u1, double v1, double cell, Lists* g) {
+  const double w = u1 - u0, h = v1 - v0;
+  cell = std::max(cell, std::max(w, h) / (kMaxGridSide - 1));
+  g->origin_u = u0;
+  g->origin_v = v0;
+  g->cell_px = cell;
+  g->inv_cell = 1.0 / cell;
+  g->cols = std::min(kMaxGridSide, static_cast<int>(w * g->inv_cell) + 1);
+  g->rows = std::min(kMaxGridSide, static_cast<int>(h * g->inv_cell) + 1);
+}
+
+// The squared distance from (pu, pv) to the rectangle [x0, x1] x [y0, y1]
+// (0 inside).
+inline double MinDist2(double pu, double pv, double x0, double y0, double x1, double y1) {
+  const double du = std::max(std::max(x0 - pu, pu - x1), 0.0);
+  const double dv = std::max(std::max(y0 - pv, pv - y1), 0.0);
+  return du * du + dv * dv;
+}
 
 }  // namespace
 
@@ -199,10 +268,15 @@ void FrameObservations::SetRig(const Rig& rig) {
   cameras_ = rig.cameras;
   projectors_.clear();
   projectors_.reserve(n);
-  for (const Camera& c : cameras_) {
-    Camera ideal = c;
+  projection_.resize(n);
+  for (int v = 0; v < n; ++v) {
+    Camera ideal = cameras_[v];
     ideal.dist.setZero();
     projectors_.emplace_back(ideal);
+    const Matrix34d p = ideal.ProjectionMatrix();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) projection_[v][4 * r + c] = p(r, c);
+    }
   }
   fundamental_.assign(static_cast<size_t>(n) * n, Eigen::Matrix3d::Zero());
   for (int i = 0; i < n; ++i) {
@@ -214,7 +288,11 @@ void FrameObservations::SetRig(const Rig& rig) {
     }
   }
   undistorted_.assign(n, Eigen::Matrix2Xd(2, 0));
-  grids_.assign(n, Grid{});
+  index_.assign(n, ViewIndex{});
+  pair_offset_.assign(static_cast<size_t>(n) * n, -1);
+  pair_d2_.clear();
+  has_frame_ = false;
+  for (int v = 0; v < n; ++v) BuildIndex(v);  // empty views until SetFrame
 }
 
 void FrameObservations::SetFrame(const Detections& detections, int frame) {
@@ -234,66 +312,219 @@ void FrameObservations::SetFrame(const Detections& detections, int frame) {
     } else {
       u = d;
     }
-    BuildGrid(u, &grids_[v]);
+    BuildIndex(v);
   }
+  BuildPairTable();
+  has_frame_ = true;
 }
 
-void FrameObservations::BuildGrid(const Eigen::Matrix2Xd& points, Grid* grid) const {
-  Grid& g = *grid;
+void FrameObservations::set_gate_px(double gate_px) {
+  gate_px_ = gate_px > 0.0 && std::isfinite(gate_px) ? gate_px : 0.0;
+  for (int v = 0; v < num_views(); ++v) BuildGatedLists(undistorted_[v], &index_[v]);
+}
+
+void FrameObservations::BuildIndex(int view) {
+  ViewIndex* x = &index_[view];
+  BuildPointGrid(undistorted_[view], x);
+  BuildNearestLists(undistorted_[view], x);
+  BuildGatedLists(undistorted_[view], x);
+}
+
+void FrameObservations::BuildPointGrid(const Eigen::Matrix2Xd& points, ViewIndex* x) const {
+  CellLists& g = x->points;
   const int n = static_cast<int>(points.cols());
   g.index.resize(n);
   g.xy.resize(2 * static_cast<size_t>(n));
-  g.cell_of.resize(n);
   if (n == 0) {
     g.cols = g.rows = 0;
     g.start.assign(1, 0);
     return;
   }
-  double min_u = kInf, min_v = kInf, max_u = -kInf, max_v = -kInf;
-  for (int k = 0; k < n; ++k) {
-    min_u = std::min(min_u, points(0, k));
-    max_u = std::max(max_u, points(0, k));
-    min_v = std::min(min_v, points(1, k));
-    max_v = std::max(max_v, points(1, k));
-  }
-  const double w = max_u - min_u, h = max_v - min_v;
+  const double min_u = points.row(0).minCoeff(), max_u = points.row(0).maxCoeff();
+  const double min_v = points.row(1).minCoeff(), max_v = points.row(1).maxCoeff();
   double cell = grid_cell_px_;
   if (!(cell > 0.0)) {
-    // About one detection per cell over the bounding box, at least 8 px.
-    cell = std::max(8.0, std::sqrt(std::max(w, 1.0) * std::max(h, 1.0) / n));
+    cell = std::max(kMinCellPx, std::sqrt(std::max(max_u - min_u, 1.0) * std::max(max_v - min_v, 1.0) / n));
   }
-  cell = std::max(cell, std::max(w, h) / (kMaxGridSide - 1));
-  g.cell_px = cell;
-  g.inv_cell = 1.0 / cell;
-  g.origin_u = min_u;
-  g.origin_v = min_v;
-  g.cols = std::min(kMaxGridSide, static_cast<int>(w * g.inv_cell) + 1);
-  g.rows = std::min(kMaxGridSide, static_cast<int>(h * g.inv_cell) + 1);
+  SizeGrid(min_u, min_v, max_u, max_v, cell, &g);
   const int cells = g.cols * g.rows;
   g.start.assign(cells + 1, 0);
+  std::vector<int>& cell_of = x->scratch;
+  cell_of.resize(n);
   for (int k = 0; k < n; ++k) {
     const int cx = ClampCell((points(0, k) - g.origin_u) * g.inv_cell, g.cols);
     const int cy = ClampCell((points(1, k) - g.origin_v) * g.inv_cell, g.rows);
-    const int c = cy * g.cols + cx;
-    g.cell_of[k] = c;
-    ++g.start[c + 1];
+    cell_of[k] = cy * g.cols + cx;
+    ++g.start[cell_of[k] + 1];
   }
   for (int c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
   // Stable counting sort: start[c] is used as cell c's write cursor, which
   // leaves it at the end of cell c (the old start[c + 1]); shift back after.
   for (int k = 0; k < n; ++k) {
-    const int pos = g.start[g.cell_of[k]]++;
+    const int pos = g.start[cell_of[k]]++;
     g.index[pos] = k;
     g.xy[2 * pos] = points(0, k);
     g.xy[2 * pos + 1] = points(1, k);
   }
-  // start[c] now holds the old start[c + 1]: shift back.
   for (int c = cells; c > 0; --c) g.start[c] = g.start[c - 1];
   g.start[0] = 0;
 }
 
-int FrameObservations::Nearest(int view, const Eigen::Vector2d& px, double* dist2) const {
-  const Grid& g = grids_[view];
+void FrameObservations::BuildNearestLists(const Eigen::Matrix2Xd& points, ViewIndex* x) const {
+  CellLists& g = x->nearest;
+  const int n = static_cast<int>(points.cols());
+  g.index.clear();
+  g.xy.clear();
+  if (n == 0) {
+    g.cols = g.rows = 0;
+    g.start.assign(1, 0);
+    return;
+  }
+  // The detections' box grown by kNearestMarginCells cells: where a good
+  // pose's projections fall. Queries outside it take the ring search.
+  const double min_u = points.row(0).minCoeff(), max_u = points.row(0).maxCoeff();
+  const double min_v = points.row(1).minCoeff(), max_v = points.row(1).maxCoeff();
+  double cell = grid_cell_px_;
+  if (!(cell > 0.0)) {
+    cell = std::clamp(0.5 * std::sqrt(std::max(max_u - min_u, 1.0) * std::max(max_v - min_v, 1.0) / n),
+                      kMinCellPx, kMaxNearestCellPx);
+  }
+  const double margin = kNearestMarginCells * cell;
+  SizeGrid(min_u - margin, min_v - margin, max_u + margin, max_v + margin, cell, &g);
+  const int cells = g.cols * g.rows;
+  g.start.assign(cells + 1, 0);
+  // Per cell (widened by kCellEps: a query binned there may lie that far
+  // outside it): r2 = the smallest squared distance of any detection to
+  // the cell's farthest point. Every point of the cell has a detection
+  // within sqrt(r2), so its nearest detection is at most that far from the
+  // cell: the candidates are the detections at most sqrt(r2) from it.
+  // The v terms are shared by a row of cells; the loops vectorise.
+  std::vector<double>& s = x->scratch_d;
+  s.resize(4 * static_cast<size_t>(n));
+  double* far_v2 = s.data();
+  double* near_v2 = far_v2 + n;
+  double* pu = near_v2 + n;
+  double* pv = pu + n;
+  for (int k = 0; k < n; ++k) {
+    pu[k] = points(0, k);
+    pv[k] = points(1, k);
+  }
+  for (int cy = 0; cy < g.rows; ++cy) {
+    const double y0 = g.origin_v + cy * g.cell_px - kCellEps, y1 = g.origin_v + (cy + 1) * g.cell_px + kCellEps;
+    for (int k = 0; k < n; ++k) {
+      const double far = std::max(pv[k] - y0, y1 - pv[k]);
+      const double near = std::max(std::max(y0 - pv[k], pv[k] - y1), 0.0);
+      far_v2[k] = far * far;
+      near_v2[k] = near * near;
+    }
+    for (int cx = 0; cx < g.cols; ++cx) {
+      const double x0 = g.origin_u + cx * g.cell_px - kCellEps, x1 = g.origin_u + (cx + 1) * g.cell_px + kCellEps;
+      double r2 = kInf;
+      for (int k = 0; k < n; ++k) {
+        const double far = std::max(pu[k] - x0, x1 - pu[k]);
+        r2 = std::min(r2, far * far + far_v2[k]);
+      }
+      r2 = r2 * (1.0 + 1e-12) + 1e-12;  // rounding slack
+      for (int k = 0; k < n; ++k) {
+        const double near = std::max(std::max(x0 - pu[k], pu[k] - x1), 0.0);
+        if (near * near + near_v2[k] <= r2) {
+          g.index.push_back(k);
+          g.xy.push_back(pu[k]);
+          g.xy.push_back(pv[k]);
+        }
+      }
+      g.start[cy * g.cols + cx + 1] = static_cast<int>(g.index.size());
+    }
+  }
+}
+
+void FrameObservations::BuildGatedLists(const Eigen::Matrix2Xd& points, ViewIndex* x) const {
+  CellLists& g = x->gated;
+  const int n = static_cast<int>(points.cols());
+  g.index.clear();
+  g.xy.clear();
+  if (n == 0 || !(gate_px_ > 0.0)) {
+    g.cols = g.rows = 0;
+    g.start.assign(1, 0);
+    return;
+  }
+  // The detections' box grown by the gate and a pixel: a query outside it
+  // has nothing within the gate.
+  const double reach = gate_px_ + 1.0;
+  const double u0 = points.row(0).minCoeff() - reach, u1 = points.row(0).maxCoeff() + reach;
+  const double v0 = points.row(1).minCoeff() - reach, v1 = points.row(1).maxCoeff() + reach;
+  double cell = grid_cell_px_;
+  if (!(cell > 0.0)) cell = std::max(kMinCellPx, 0.5 * gate_px_);
+  SizeGrid(u0, v0, u1, v1, cell, &g);
+  const int cells = g.cols * g.rows;
+  const double r2 = gate_px_ * gate_px_ * (1.0 + 1e-12) + 1e-12;  // rounding slack
+  // Two passes over (detection, cells under its disc): count, then fill in
+  // detection order.
+  g.start.assign(cells + 1, 0);
+  std::vector<int>& cursor = x->scratch;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      for (int c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
+      g.index.resize(g.start[cells]);
+      g.xy.resize(2 * static_cast<size_t>(g.start[cells]));
+      cursor.assign(g.start.begin(), g.start.end() - 1);
+    }
+    for (int k = 0; k < n; ++k) {
+      const double pu = points(0, k), pv = points(1, k);
+      const int c0 = ClampCell((pu - gate_px_ - g.origin_u) * g.inv_cell - 1.0, g.cols);
+      const int c1 = ClampCell((pu + gate_px_ - g.origin_u) * g.inv_cell + 1.0, g.cols);
+      const int r0 = ClampCell((pv - gate_px_ - g.origin_v) * g.inv_cell - 1.0, g.rows);
+      const int r1 = ClampCell((pv + gate_px_ - g.origin_v) * g.inv_cell + 1.0, g.rows);
+      for (int cy = r0; cy <= r1; ++cy) {
+        const double y0 = g.origin_v + cy * g.cell_px - kCellEps, y1 = g.origin_v + (cy + 1) * g.cell_px + kCellEps;
+        for (int cx = c0; cx <= c1; ++cx) {
+          const double x0 = g.origin_u + cx * g.cell_px - kCellEps, x1 = g.origin_u + (cx + 1) * g.cell_px + kCellEps;
+          if (MinDist2(pu, pv, x0, y0, x1, y1) > r2) continue;
+          const int c = cy * g.cols + cx;
+          if (pass == 0) {
+            ++g.start[c + 1];
+          } else {
+            const int pos = cursor[c]++;
+            g.index[pos] = k;
+            g.xy[2 * pos] = pu;
+            g.xy[2 * pos + 1] = pv;
+          }
+        }
+      }
+    }
+  }
+}
+
+void FrameObservations::BuildPairTable() {
+  const int n = num_views();
+  long total = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) total += static_cast<long>(num_detections(i)) * num_detections(j);
+  }
+  if (total > kMaxPairTableEntries) {
+    pair_d2_.clear();
+    return;
+  }
+  pair_d2_.resize(total);
+  long offset = 0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      pair_offset_[i * n + j] = offset;
+      const Eigen::Matrix3d& f = fundamental(i, j);
+      for (int a = 0; a < num_detections(i); ++a) {
+        const double* pa = undistorted_[i].col(a).data();
+        for (int b = 0; b < num_detections(j); ++b) {
+          pair_d2_[offset++] = SymmetricEpipolarDistance2(f, pa, undistorted_[j].col(b).data());
+        }
+      }
+    }
+  }
+  // (An empty table, e.g. a view without detections, reads as "not
+  // tabulated": PairDistance2 then computes on the fly, the same way.)
+}
+
+int FrameObservations::NearestRing(int view, const Eigen::Vector2d& px, double* dist2) const {
+  const CellLists& g = index_[view].points;
   double best_d2 = kInf;
   int best_id = -1;
   if (g.index.empty()) {
@@ -347,15 +578,12 @@ int FrameObservations::Nearest(int view, const Eigen::Vector2d& px, double* dist
   return best_id;
 }
 
-int FrameObservations::NearestWithin(int view, const Eigen::Vector2d& px, double radius_px,
-                                     double* dist2) const {
-  const Grid& g = grids_[view];
-  double best_d2 = kInf;
-  int best_id = -1;
+int FrameObservations::NearestWithinScan(int view, const Eigen::Vector2d& px, double radius_px,
+                                         double* dist2) const {
+  const CellLists& g = index_[view].points;
   *dist2 = kInf;
   if (g.index.empty()) return -1;
   const double u = px.x(), v = px.y();
-  const double r2 = radius_px * radius_px;
   const double reach = radius_px + kCellEps;
   // The disc's bounding box in cell coordinates; nothing when it misses the grid.
   const double fu0 = (u - reach - g.origin_u) * g.inv_cell;
@@ -366,18 +594,17 @@ int FrameObservations::NearestWithin(int view, const Eigen::Vector2d& px, double
   const int cols = g.cols;
   const int c0 = ClampCell(fu0, cols), c1 = ClampCell(fu1, cols);
   const int r0 = ClampCell(fv0, g.rows), r1 = ClampCell(fv1, g.rows);
-  const int* start = g.start.data();
-  const int* ids = g.index.data();
-  const double* xy = g.xy.data();
+  double best_d2 = radius_px * radius_px;
+  int best_id = -1;
   for (int row = r0; row <= r1; ++row) {
-    const int end = start[row * cols + c1 + 1];
-    for (int k = start[row * cols + c0]; k < end; ++k) {
-      const double du = xy[2 * k] - u;
-      const double dv = xy[2 * k + 1] - v;
+    const int end = g.start[row * cols + c1 + 1];
+    for (int k = g.start[row * cols + c0]; k < end; ++k) {
+      const double du = g.xy[2 * k] - u;
+      const double dv = g.xy[2 * k + 1] - v;
       const double d2 = du * du + dv * dv;
-      if (d2 <= r2 && Better(d2, ids[k], best_d2, best_id)) {
+      if (d2 < best_d2 || (d2 == best_d2 && (best_id < 0 || g.index[k] < best_id))) {
         best_d2 = d2;
-        best_id = ids[k];
+        best_id = g.index[k];
       }
     }
   }

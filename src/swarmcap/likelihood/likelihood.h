@@ -14,6 +14,8 @@
 // chosen.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <limits>
 #include <memory>
 #include <span>
@@ -33,7 +35,23 @@ namespace swarmcap {
 inline constexpr int kMaxLikelihoodViews = 32;
 
 // One frame's detections, prepared once per frame (undistorted, indexed for
-// nearest-neighbour queries) and then shared read-only by every thread.
+// nearest-neighbour queries, epipolar distances of every detection pair
+// tabulated) and then shared read-only by every thread.
+//
+// Nearest-neighbour index, per view (all exact: the same answers as a
+// brute-force scan, ties to the lowest index; a test checks):
+//  - a "nearest" grid over the detections' bounding box grown by three
+//    cells, whose cells list every detection that can be the nearest one to
+//    some point of the cell (those whose distance to the cell is at most
+//    the smallest farthest-distance of any detection to it): a query scans
+//    one short list. Queries outside that area fall back to a ring search
+//    over a plain grid of the detections, with a safe stopping bound.
+//  - a "gated" grid for one radius (set_gate_px, the robust likelihood's
+//    gate): each cell lists the detections within the radius of some point
+//    of the cell, so NearestWithin(radius == gate) scans one short list.
+//    Other radii scan the plain grid's cells under the disc.
+// Building all of it costs a few tens of microseconds per frame for ~20-30
+// detections per view.
 class FrameObservations {
  public:
   // Prepares the cameras (projectors, fundamental matrices of every view
@@ -42,12 +60,36 @@ class FrameObservations {
   void SetRig(const Rig& rig);
   // Prepares frame `frame` of `detections` (views must match the rig:
   // InputError, field "views", otherwise; the frame must be in range).
-  // Buffers are reused between frames: the grids never reallocate once
-  // they have seen the largest frame, the undistorted matrices only when a
-  // view's detection count changes.
+  // Buffers are reused between frames: they stop reallocating once they
+  // have seen the largest frame, except the undistorted matrices, which
+  // reallocate when a view's detection count changes.
   void SetFrame(const Detections& detections, int frame);
 
+  // The radius (px) that NearestWithin answers from its gated grid; <= 0
+  // for none (every radius then takes the general path, which gives the
+  // same answers, more slowly). Kept across frames; set before SetFrame, or
+  // after it (the current frame's gated grid is then rebuilt).
+  // Likelihood::ConfigureObservations sets it for a likelihood.
+  void set_gate_px(double gate_px);
+  double gate_px() const { return gate_px_; }
+
+  // Cell size (px) of every grid for the following SetFrame calls; 0 (the
+  // default) picks sizes from the image and the detections' spread. For
+  // tests and tuning.
+  void set_grid_cell_px(double cell_px) { grid_cell_px_ = cell_px; }
+
   int num_views() const { return static_cast<int>(projectors_.size()); }
+  // P = K [R | t] of `view` (row-major 3 x 4, undistorted pixels).
+  const std::array<double, 12>& projection(int view) const { return projection_[view]; }
+  // World point (metres) -> undistorted pixel of `view`, through the 3 x 4
+  // matrix P = K [R | t]: the projection both likelihoods use. False (u, v
+  // untouched) when the point is not in front of the camera (z_cam <=
+  // kMinDepthM). projector(view) gives the same pixels up to rounding.
+  inline bool Project(int view, const double* x_world, double* u, double* v) const;
+  bool Project(int view, const Eigen::Vector3d& x_world, Eigen::Vector2d* px) const {
+    return Project(view, x_world.data(), &px->x(), &px->y());
+  }
+  // The camera's projector without distortion terms.
   const CameraProjector& projector(int view) const { return projectors_[view]; }
   const Camera& camera(int view) const { return cameras_[view]; }
   // F_ij: x_j^T F_ij x_i = 0 for undistorted pixels x_i (view i), x_j (view j).
@@ -59,41 +101,104 @@ class FrameObservations {
 
   // The detection of `view` nearest to the undistorted pixel `px`: its
   // index (-1 when the view has none) and squared distance (px^2; +inf
-  // when none). Exact: the same answer as a brute-force scan, ties going
-  // to the lowest index (a ring search over the grid with a safe stopping
-  // bound).
-  int Nearest(int view, const Eigen::Vector2d& px, double* dist2) const;
+  // when none).
+  inline int Nearest(int view, const Eigen::Vector2d& px, double* dist2) const;
   // As Nearest, but only within `radius_px` (squared distance <= radius^2);
-  // -1 (and +inf) when none is that close. Scans only the grid cells the
-  // disc overlaps.
-  int NearestWithin(int view, const Eigen::Vector2d& px, double radius_px, double* dist2) const;
+  // -1 (and +inf) when none is that close.
+  inline int NearestWithin(int view, const Eigen::Vector2d& px, double radius_px, double* dist2) const;
 
-  // Grid cell size (px) for the following SetFrame calls; 0 (the default)
-  // picks one per view from the detections' spread (about one detection per
-  // cell, at least 8 px). For tests and tuning.
-  void set_grid_cell_px(double cell_px) { grid_cell_px_ = cell_px; }
+  // The squared symmetric epipolar distance d_se(a, b)^2 (paper eq. 5)
+  // between detection a of view i and detection b of view j, i < j: from
+  // a table built by SetFrame (when all pairs of all views hold at most
+  // kMaxPairTableEntries entries; computed on the fly otherwise, with the
+  // same arithmetic).
+  inline double PairDistance2(int i, int a, int j, int b) const;
+  // d(F a, b)^2 + d(F^T b, a)^2 for undistorted pixels a (view i) and b
+  // (view j) with F = F_ij; both point-line distances share the numerator
+  // b~^T F a~. A degenerate line (l1 = l2 = 0) gives 0 if the point is on
+  // it and +inf otherwise, as PointLineDistance (geometry/epipolar.h).
+  static inline double SymmetricEpipolarDistance2(const Eigen::Matrix3d& f, const double* a, const double* b);
+
+  static constexpr long kMaxPairTableEntries = 1L << 16;
+
+  // One view's gated grid, for loops that query many points against the
+  // gate (NearestWithin's fast path). Valid until the next SetFrame or
+  // set_gate_px; only when gate_px() > 0.
+  struct GateGrid {
+    const int* start;
+    const int* index;
+    const double* xy;
+    double origin_u, origin_v, inv_cell;
+    int cols, rows;
+    double cols_f, rows_f;  // the same as doubles
+    double radius2;  // gate_px^2
+    // As NearestWithin(view, (u, v), gate_px, dist2).
+    inline int Find(double u, double v, double* dist2) const;
+  };
+  GateGrid gate_grid(int view) const {
+    const CellLists& g = index_[view].gated;
+    return {g.start.data(), g.index.data(), g.xy.data(), g.origin_u, g.origin_v, g.inv_cell,
+            g.cols, g.rows, static_cast<double>(g.cols), static_cast<double>(g.rows), gate_px_ * gate_px_};
+  }
 
  private:
-  // A uniform grid per view for nearest-neighbour queries, over the
-  // bounding box of the view's detections. Cells are numbered row-major, so
-  // the cells of a row segment are contiguous in `xy`/`index`.
-  struct Grid {
-    double cell_px = 32.0;
-    double inv_cell = 1.0 / 32.0;
-    int cols = 0, rows = 0;
+  // Candidate lists over a uniform grid (cells row-major, compressed:
+  // cell c's candidates are start[c] .. start[c + 1] of index / xy).
+  struct CellLists {
     double origin_u = 0.0, origin_v = 0.0;
-    std::vector<int> start;   // cols*rows+1 offsets into index
-    std::vector<int> index;   // detection ids, grouped by cell
-    std::vector<double> xy;   // their undistorted pixels, interleaved u, v (same order)
-    std::vector<int> cell_of; // scratch: the cell of each detection
+    double cell_px = 1.0, inv_cell = 1.0;
+    int cols = 0, rows = 0;
+    std::vector<int> start;   // cols * rows + 1
+    std::vector<int> index;   // detection ids
+    std::vector<double> xy;   // their pixels, interleaved u, v
   };
-  void BuildGrid(const Eigen::Matrix2Xd& points, Grid* grid) const;
+  struct ViewIndex {
+    CellLists points;   // every detection in the one cell it lies in
+    CellLists nearest;  // possible nearest detections of each cell
+    CellLists gated;    // detections within gate_px_ of each cell
+    std::vector<int> scratch;
+    std::vector<double> scratch_d;
+  };
+  void BuildIndex(int view);
+  void BuildPointGrid(const Eigen::Matrix2Xd& points, ViewIndex* x) const;
+  void BuildNearestLists(const Eigen::Matrix2Xd& points, ViewIndex* x) const;
+  void BuildGatedLists(const Eigen::Matrix2Xd& points, ViewIndex* x) const;
+  void BuildPairTable();
+  // The general paths (out of line): a ring search over the plain grid,
+  // and a scan of the plain grid's cells under the disc.
+  int NearestRing(int view, const Eigen::Vector2d& px, double* dist2) const;
+  int NearestWithinScan(int view, const Eigen::Vector2d& px, double radius_px, double* dist2) const;
+
+  // Margin (px) on the cells' boundaries: a query is binned by
+  // floor((x - origin) / cell) in floating point, so cells are widened by
+  // this much when lists and stopping bounds are made, to stay exact
+  // whatever the rounding.
+  static constexpr double kCellEps = 1e-6;
+  // The cell coordinate of f = (x - origin) * inv_cell, clamped to
+  // [0, n - 1] (NaN goes to 0).
+  static int ClampCell(double f, int n) {
+    if (!(f > 0.0)) return 0;
+    if (f >= n - 1) return n - 1;
+    return static_cast<int>(f);
+  }
+  // Lexicographic (squared distance, index) order: ties go to the lowest
+  // index whatever order the candidates are visited in.
+  static bool Better(double d2, int id, double best_d2, int best_id) {
+    return d2 < best_d2 || (d2 == best_d2 && id < best_id);
+  }
 
   std::vector<Camera> cameras_;
   std::vector<CameraProjector> projectors_;  // undistorted projection (no distortion terms)
+  std::vector<std::array<double, 12>> projection_;  // P = K [R | t], row-major
   std::vector<Eigen::Matrix3d> fundamental_;
   std::vector<Eigen::Matrix2Xd> undistorted_;
-  std::vector<Grid> grids_;
+  std::vector<ViewIndex> index_;
+  // d_se^2 of every detection pair of every view pair i < j:
+  // pair_d2_[pair_offset_[i * V + j] + a * K_j + b]; empty when too large.
+  std::vector<double> pair_d2_;
+  std::vector<long> pair_offset_;
+  bool has_frame_ = false;
+  double gate_px_ = 0.0;
   double grid_cell_px_ = 0.0;
 };
 
@@ -116,6 +221,12 @@ class Likelihood {
   // The cost (1/M) sum_m s_m of every marker of `data`, summed in marker
   // order (StageEvaluator sums the same way, so the two agree exactly).
   double Cost(const FrameObservations& obs, const BodyData& data) const;
+
+  // Sets what this likelihood wants prepared in the observations it will
+  // score against (the robust one: its gate, for NearestWithin's fast
+  // path). Optional: scores are the same without it, only slower. Call once
+  // after SetRig.
+  virtual void ConfigureObservations(FrameObservations* obs) const { (void)obs; }
 
  protected:
   Likelihood() = default;
@@ -156,5 +267,100 @@ struct LikelihoodOptions {
 
 // Throws UsageError for an unknown type or invalid options.
 std::unique_ptr<Likelihood> MakeLikelihood(const LikelihoodOptions& options);
+
+// ---- implementation of the inline functions (the likelihoods' hot loop) ----
+
+inline int FrameObservations::Nearest(int view, const Eigen::Vector2d& px, double* dist2) const {
+  const CellLists& g = index_[view].nearest;
+  const double fu = (px.x() - g.origin_u) * g.inv_cell;
+  const double fv = (px.y() - g.origin_v) * g.inv_cell;
+  // Inside the nearest grid (false for NaN, and for a view without
+  // detections, whose grid has no cells).
+  if (fu >= 0.0 && fv >= 0.0 && fu < g.cols && fv < g.rows) {
+    const int c = static_cast<int>(fv) * g.cols + static_cast<int>(fu);
+    const double u = px.x(), v = px.y();
+    double best_d2 = std::numeric_limits<double>::infinity();
+    int best_id = -1;
+    const int end = g.start[c + 1];
+    for (int k = g.start[c]; k < end; ++k) {
+      const double du = g.xy[2 * k] - u;
+      const double dv = g.xy[2 * k + 1] - v;
+      const double d2 = du * du + dv * dv;
+      if (Better(d2, g.index[k], best_d2, best_id)) {
+        best_d2 = d2;
+        best_id = g.index[k];
+      }
+    }
+    *dist2 = best_d2;
+    return best_id;
+  }
+  return NearestRing(view, px, dist2);
+}
+
+inline bool FrameObservations::Project(int view, const double* x, double* u, double* v) const {
+  const double* p = projection_[view].data();
+  const double zc = p[8] * x[0] + p[9] * x[1] + p[10] * x[2] + p[11];
+  if (!(zc > kMinDepthM)) return false;
+  const double inv_z = 1.0 / zc;
+  *u = (p[0] * x[0] + p[1] * x[1] + p[2] * x[2] + p[3]) * inv_z;
+  *v = (p[4] * x[0] + p[5] * x[1] + p[6] * x[2] + p[7]) * inv_z;
+  return true;
+}
+
+inline int FrameObservations::GateGrid::Find(double u, double v, double* dist2) const {
+  const double fu = (u - origin_u) * inv_cell;
+  const double fv = (v - origin_v) * inv_cell;
+  *dist2 = std::numeric_limits<double>::infinity();
+  // The gated grid covers the detections' box grown by more than the gate:
+  // outside it nothing is within the radius (a view without detections has
+  // no cells).
+  if (!(fu >= 0.0 && fv >= 0.0 && fu < cols_f && fv < rows_f)) return -1;
+  const int c = static_cast<int>(fv) * cols + static_cast<int>(fu);
+  double best_d2 = radius2;
+  int best_id = -1;
+  const int end = start[c + 1];
+  for (int k = start[c]; k < end; ++k) {
+    const double du = xy[2 * k] - u;
+    const double dv = xy[2 * k + 1] - v;
+    const double d2 = du * du + dv * dv;
+    // Within the radius (d2 <= r^2), then the lexicographic order.
+    if (d2 < best_d2 || (d2 == best_d2 && (best_id < 0 || index[k] < best_id))) {
+      best_d2 = d2;
+      best_id = index[k];
+    }
+  }
+  if (best_id >= 0) *dist2 = best_d2;
+  return best_id;
+}
+
+inline int FrameObservations::NearestWithin(int view, const Eigen::Vector2d& px, double radius_px,
+                                            double* dist2) const {
+  if (radius_px != gate_px_ || !(gate_px_ > 0.0)) return NearestWithinScan(view, px, radius_px, dist2);
+  return gate_grid(view).Find(px.x(), px.y(), dist2);
+}
+
+inline double FrameObservations::SymmetricEpipolarDistance2(const Eigen::Matrix3d& f, const double* a,
+                                                            const double* b) {
+  const double l0 = f(0, 0) * a[0] + f(0, 1) * a[1] + f(0, 2);
+  const double l1 = f(1, 0) * a[0] + f(1, 1) * a[1] + f(1, 2);
+  const double l2 = f(2, 0) * a[0] + f(2, 1) * a[1] + f(2, 2);
+  const double e = l0 * b[0] + l1 * b[1] + l2;
+  const double m0 = f(0, 0) * b[0] + f(1, 0) * b[1] + f(2, 0);
+  const double m1 = f(0, 1) * b[0] + f(1, 1) * b[1] + f(2, 1);
+  const double n_j = l0 * l0 + l1 * l1;
+  const double n_i = m0 * m0 + m1 * m1;
+  const double e2 = e * e;
+  if (n_j > 0.0 && n_i > 0.0) return e2 / n_j + e2 / n_i;
+  if (e2 == 0.0) return 0.0;
+  return std::numeric_limits<double>::infinity();
+}
+
+inline double FrameObservations::PairDistance2(int i, int a, int j, int b) const {
+  if (!pair_d2_.empty()) {
+    return pair_d2_[pair_offset_[i * num_views() + j] + static_cast<long>(a) * num_detections(j) + b];
+  }
+  return SymmetricEpipolarDistance2(fundamental(i, j), undistorted_[i].col(a).data(),
+                                    undistorted_[j].col(b).data());
+}
 
 }  // namespace swarmcap

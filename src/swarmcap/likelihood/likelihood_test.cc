@@ -75,8 +75,8 @@ TEST(FrameObservations, NearestEqualsBruteForceOnRandomPoints) {
   preset.num_cameras = 2;
   const Rig rig = Pear16Rig(preset);
   Rng rng(7);
-  for (const double cell : {0.0, 0.5, 3.0, 7.0, 40.0, 5000.0}) {
-    for (int trial = 0; trial < 30; ++trial) {
+  for (const double cell : {0.0, 6.0, 13.0, 40.0, 5000.0}) {
+    for (int trial = 0; trial < 24; ++trial) {
       const int n0 = static_cast<int>(rng.UniformInt(60));
       const int n1 = trial % 5 == 0 ? 0 : 1 + static_cast<int>(rng.UniformInt(30));
       Detections det(1, 2);
@@ -98,7 +98,12 @@ TEST(FrameObservations, NearestEqualsBruteForceOnRandomPoints) {
       FrameObservations obs;
       obs.SetRig(rig);
       obs.set_grid_cell_px(cell);
+      // The gated fast path for one of the radii below (or none), set
+      // before or after the frame.
+      const double gate = std::array<double, 4>{0.0, 4.5, 25.0, 130.0}[trial % 4];
+      if (trial % 2) obs.set_gate_px(gate);
       obs.SetFrame(det, 0);
+      if (trial % 2 == 0) obs.set_gate_px(gate);
       for (int view = 0; view < 2; ++view) {
         const Eigen::Matrix2Xd& pts = obs.undistorted(view);
         ASSERT_EQ(pts, det.At(0, view));  // no distortion: unchanged
@@ -184,6 +189,9 @@ TEST(FrameObservations, FundamentalMatricesAndUndistortionOfADistortedRig) {
     for (int k = 0; k < 10; ++k) {
       Eigen::Vector2d ideal;
       ASSERT_TRUE(obs.projector(v).Project(points[k], &ideal));
+      Eigen::Vector2d by_p;
+      ASSERT_TRUE(obs.Project(v, points[k], &by_p));
+      EXPECT_LT((by_p - ideal).norm(), 1e-9);
       EXPECT_LT((obs.undistorted(v).col(k) - ideal).norm(), 1e-6);
       // The distorted detection itself is far from the ideal pixel.
       if (k == 0) {
@@ -274,7 +282,7 @@ TEST(EpipolarLikelihood, TinyPerturbationsSitOnAPlateau) {
       for (int v = 0; v < obs.num_views(); ++v) {
         Eigen::Vector2d px;
         double d2;
-        ids.push_back(obs.projector(v).Project(d.markers.col(m), &px) ? obs.Nearest(v, px, &d2) : -2);
+        ids.push_back(obs.Project(v, Eigen::Vector3d(d.markers.col(m)), &px) ? obs.Nearest(v, px, &d2) : -2);
       }
     }
     return ids;
@@ -321,7 +329,7 @@ TEST(RobustLikelihood, MissesAndFalsePositivesAreBoundedByTheMissPenalty) {
       for (int v = 0; v < 4; ++v) {
         Eigen::Vector2d px;
         double d2;
-        if (!obs.projector(v).Project(data.markers.col(m), &px) || obs.Nearest(v, px, &d2) < 0 || d2 > 1e-8) {
+        if (!obs.Project(v, Eigen::Vector3d(data.markers.col(m)), &px) || obs.Nearest(v, px, &d2) < 0 || d2 > 1e-8) {
           ++missing;
         }
       }
@@ -363,6 +371,48 @@ TEST(Likelihood, EmptyViewsAreLeftOutOrPenalised) {
   EXPECT_NEAR(MakeLikelihood(o)->Cost(obs, data), 32.0 / (o.kernel_scale_px * o.kernel_scale_px) / 4, 1e-6);
 }
 
+TEST(RobustLikelihood, ScoresFollowTheirDefinition) {
+  const auto& fx = Cluttered();
+  FrameObservations obs;
+  obs.SetRig(fx.take.rig);
+  obs.SetFrame(fx.take.detections, 3);
+  LikelihoodOptions o;
+  o.kernel_scale_px = 2.5;
+  o.gate_px = 18.0;
+  const auto lik = MakeLikelihood(o);
+  lik->ConfigureObservations(&obs);
+  const double c2 = o.kernel_scale_px * o.kernel_scale_px;
+  Rng rng(21);
+  BodyData data(*fx.model);
+  int matched = 0, missed = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q = fx.TruthPose(3);
+    for (int p = 0; p < kNumBodyParams; ++p) q[p] += 0.03 * rng.Normal();
+    ForwardKinematics(*fx.model, q, &data);
+    std::array<double, kNumMarkers> scores;
+    lik->MarkerScores(obs, data, AllMarkers(), scores.data());
+    for (int m = 0; m < kNumMarkers; ++m) {
+      double sum = 0.0;
+      for (int v = 0; v < 4; ++v) {
+        Eigen::Vector2d px;
+        double d2 = kInf;
+        int id = -1;
+        if (obs.Project(v, Eigen::Vector3d(data.markers.col(m)), &px)) id = BruteNearest(obs.undistorted(v), px, o.gate_px, &d2);
+        if (id < 0) {
+          sum += std::log1p(o.gate_px * o.gate_px / c2);
+          ++missed;
+        } else {
+          sum += std::log1p(d2 / c2);
+          ++matched;
+        }
+      }
+      EXPECT_NEAR(scores[m], sum / 4, 1e-13) << MarkerName(m);
+    }
+  }
+  EXPECT_GT(matched, 100);
+  EXPECT_GT(missed, 10);
+}
+
 TEST(Likelihood, MarkerScoresDoNotDependOnTheSubsetAskedFor) {
   const auto& fx = Cluttered();
   FrameObservations obs;
@@ -393,7 +443,7 @@ TEST(Likelihood, MarkerScoresDoNotDependOnTheSubsetAskedFor) {
   }
 }
 
-TEST(RobustLikelihood, EpipolarTermAddsTheGatedEpipolarScore) {
+TEST(RobustLikelihood, EpipolarTermAveragesTheKernelOverEveryViewPair) {
   const auto& fx = Cluttered();
   FrameObservations obs;
   obs.SetRig(fx.take.rig);
@@ -408,27 +458,93 @@ TEST(RobustLikelihood, EpipolarTermAddsTheGatedEpipolarScore) {
   std::array<double, kNumMarkers> a, b;
   MakeLikelihood(plain)->MarkerScores(obs, data, AllMarkers(), a.data());
   MakeLikelihood(with_epi)->MarkerScores(obs, data, AllMarkers(), b.data());
-  // By hand for the moved markers: d_se over the views with a gated detection.
-  for (const int m : {kLKnee, kLAnkle, kLToe, kLElbow}) {
-    std::vector<int> views;
-    std::vector<Eigen::Vector2d> pts;
+  const double c2 = plain.kernel_scale_px * plain.kernel_scale_px;
+  const double miss = std::log1p(plain.gate_px * plain.gate_px / c2);
+  int pairs_missing = 0;
+  // By hand: the mean over the 6 view pairs of the kernel of d_se between
+  // the gated detections, or the miss penalty when a view has none.
+  for (int m = 0; m < kNumMarkers; ++m) {
+    std::array<int, 4> ids;
     for (int v = 0; v < 4; ++v) {
       Eigen::Vector2d px;
       double d2;
-      if (!obs.projector(v).Project(data.markers.col(m), &px)) continue;
-      const int id = obs.NearestWithin(v, px, plain.gate_px, &d2);
-      if (id < 0) continue;
-      views.push_back(v);
-      pts.push_back(obs.undistorted(v).col(id));
+      ids[v] = obs.Project(v, Eigen::Vector3d(data.markers.col(m)), &px)
+                   ? BruteNearest(obs.undistorted(v), px, plain.gate_px, &d2)
+                   : -1;
     }
     double sum = 0;
-    for (size_t i = 0; i < views.size(); ++i) {
-      for (size_t j = i + 1; j < views.size(); ++j) {
-        const double d = SymmetricEpipolarDistance(obs.fundamental(views[i], views[j]), pts[i], pts[j]);
-        sum += d * d;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = i + 1; j < 4; ++j) {
+        if (ids[i] < 0 || ids[j] < 0) {
+          sum += miss;
+          ++pairs_missing;
+          continue;
+        }
+        const double d = SymmetricEpipolarDistance(obs.fundamental(i, j), obs.undistorted(i).col(ids[i]),
+                                                   obs.undistorted(j).col(ids[j]));
+        sum += std::log1p(d * d / c2);
       }
     }
-    EXPECT_NEAR(b[m] - a[m], 2.0 * plain.epipolar_scale * std::sqrt(sum), 1e-9) << MarkerName(m);
+    EXPECT_NEAR(b[m] - a[m], 2.0 * sum / 6, 1e-9) << MarkerName(m);
+  }
+  EXPECT_GT(pairs_missing, 0);
+}
+
+TEST(RobustLikelihood, GatedFastPathGivesTheSameScores) {
+  const auto& fx = Cluttered();
+  LikelihoodOptions with_epi;
+  with_epi.epipolar_weight = 0.5;
+  for (const LikelihoodOptions& o : {LikelihoodOptions{}, with_epi}) {
+    const auto lik = MakeLikelihood(o);
+    FrameObservations plain, fast;
+    plain.SetRig(fx.take.rig);
+    fast.SetRig(fx.take.rig);
+    lik->ConfigureObservations(&fast);
+    EXPECT_EQ(fast.gate_px(), o.gate_px);
+    EXPECT_EQ(plain.gate_px(), 0.0);
+    Rng rng(5);
+    for (int frame = 0; frame < fx.take.info.num_frames; ++frame) {
+      plain.SetFrame(fx.take.detections, frame);
+      fast.SetFrame(fx.take.detections, frame);
+      BodyData data(*fx.model);
+      for (int trial = 0; trial < 20; ++trial) {
+        Eigen::VectorXd q = fx.TruthPose(frame);
+        for (int p = 0; p < kNumBodyParams; ++p) q[p] += (trial % 3) * 0.05 * rng.Normal();
+        ForwardKinematics(*fx.model, q, &data);
+        std::array<double, kNumMarkers> a, b;
+        lik->MarkerScores(plain, data, AllMarkers(), a.data());
+        lik->MarkerScores(fast, data, AllMarkers(), b.data());
+        ASSERT_EQ(a, b) << "frame " << frame << " trial " << trial;
+      }
+    }
+  }
+}
+
+TEST(FrameObservations, PairDistancesTabulatedOrNotAgreeWithTheGeometry) {
+  RigPreset preset;
+  preset.num_cameras = 4;
+  const Rig rig = Pear16Rig(preset);
+  Rng rng(9);
+  for (const int n : {12, 150}) {  // 6 * 150^2 pairs exceed the table
+    Detections det(1, 4);
+    for (int v = 0; v < 4; ++v) {
+      Eigen::Matrix2Xd& p = det.Mutable(0, v);
+      p.resize(2, n);
+      for (int k = 0; k < n; ++k) p.col(k) = Eigen::Vector2d(rng.Uniform(0, 704), rng.Uniform(0, 576));
+    }
+    FrameObservations obs;
+    obs.SetRig(rig);
+    obs.SetFrame(det, 0);
+    for (int t = 0; t < 200; ++t) {
+      const int i = static_cast<int>(rng.UniformInt(3));
+      const int j = i + 1 + static_cast<int>(rng.UniformInt(3 - i));
+      const int a = static_cast<int>(rng.UniformInt(n)), b = static_cast<int>(rng.UniformInt(n));
+      const Eigen::Vector2d pa = obs.undistorted(i).col(a), pb = obs.undistorted(j).col(b);
+      const double d2 = obs.PairDistance2(i, a, j, b);
+      EXPECT_EQ(d2, FrameObservations::SymmetricEpipolarDistance2(obs.fundamental(i, j), pa.data(), pb.data()));
+      const double ref = SymmetricEpipolarDistance(obs.fundamental(i, j), pa, pb);
+      EXPECT_NEAR(std::sqrt(d2), ref, 1e-9 * (1 + ref));
+    }
   }
 }
 

@@ -5,13 +5,15 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "swarmcap/body/body_model.h"
+#include "swarmcap/body/joint_mapping.h"
 #include "swarmcap/io/take.h"
+#include "swarmcap/optim/marker_fit.h"
 #include "swarmcap/synth/synthesize.h"
-#include "swarmcap/track/oracle_fit.h"
 
 namespace swarmcap::testing {
 
@@ -19,17 +21,18 @@ struct LikelihoodFixture {
   Take take;
   SynthSummary summary;
   std::unique_ptr<BodyModel> model;
-  OracleFitResult fit;  // fit.poses.q[f]: the truth pose of frame f
+  std::vector<Eigen::VectorXd> truth_poses;  // per frame: the model fitted to the truth
 
-  const Eigen::VectorXd& TruthPose(int frame) const { return fit.poses.q[frame]; }
+  const Eigen::VectorXd& TruthPose(int frame) const { return truth_poses[frame]; }
 };
 
 // A builtin take (4 views, 25 fps, truth "model": exactly representable
-// poses) of `duration_s` seconds, with its oracle fit.
+// poses) of `duration_s` seconds (or a clip, up to output frame
+// `frame_end`), with its oracle fit (truth poses).
 inline std::unique_ptr<LikelihoodFixture> MakeLikelihoodFixture(
     const std::string& motion = "builtin:walk", double detection_rate = 1.0,
     double false_positives_pct = 0.0, double duration_s = 0.24, double noise_mm = 0.0,
-    uint64_t seed = 1) {
+    uint64_t seed = 1, int frame_end = -1) {
   auto fx = std::make_unique<LikelihoodFixture>();
   SynthOptions o;
   o.motion = motion;
@@ -39,9 +42,22 @@ inline std::unique_ptr<LikelihoodFixture> MakeLikelihoodFixture(
   o.noise_mm = noise_mm;
   o.truth = "model";
   o.seed = seed;
+  o.frame_end = frame_end;
   fx->take = Synthesize(o, &fx->summary);
-  fx->model = std::make_unique<BodyModel>(BuildTakeBodyModel(fx->take));
-  fx->fit = FitTakeToTruth(fx->take, *fx->model);
+  // As track/oracle_fit.h (BuildTakeBodyModel, FitTakeToTruth), written
+  // out here so that these tests depend on the modules below the tracker
+  // only: the subject's model with the clip-mean lock rule, every truth
+  // frame fitted, warm-started from the previous one.
+  const Skeleton& skeleton = fx->take.subject.skeleton;
+  fx->model = std::make_unique<BodyModel>(
+      BodyModel::Build(skeleton, MapSkeleton(skeleton), BodyModelOptions{}, &fx->take.subject.motion));
+  BodyData data(*fx->model);
+  const MarkerTrack& truth = *fx->take.truth;
+  Eigen::VectorXd q = InitialPoseFromMarkers(*fx->model, truth.positions[0]);
+  for (int f = 0; f < truth.size(); ++f) {
+    FitPoseToMarkers(*fx->model, truth.positions[f], MarkerFitOptions{}, &q, &data);
+    fx->truth_poses.push_back(q);
+  }
   return fx;
 }
 

@@ -17,11 +17,20 @@
 // winning a tie. A NaN cost counts as +infinity.
 //
 // Random numbers: particle i at iteration n draws from its own stream
-// Rng(DeriveSeed(seed, {n, i})) (normals by ZigguratNormal()), so a result depends on the seed only, not
-// on the thread count or schedule. Particles are evaluated by `threads`
-// OpenMP threads in one parallel region per Minimize() call; the thread id
+// Rng(DeriveSeed(seed, {n, i})) (normals by ZigguratNormal()), so a result
+// depends on the seed only, not on the thread count or schedule.
+// Particles are evaluated by `threads` OpenMP threads in one parallel
+// region per Minimize() call (one barrier per iteration); the thread id
 // (omp_get_thread_num()) is passed to Objective::Evaluate. An exception
 // thrown by the objective stops the search and is rethrown by Minimize().
+// The optimizers hold no state between calls: one object may serve
+// concurrent Minimize() calls on distinct objectives. Nothing is allocated
+// inside the iteration loop.
+//
+// Precision: the annealed noise never falls below sqrt(0.2) sigma, so apso
+// locates an optimum to a fraction of sigma (0.3 .. 0.7 sigma per
+// coordinate measured on a 6..9-dim sphere), not beyond; the classic rule
+// contracts further but stagnates sooner (see optimizer_suite_test.cc).
 #pragma once
 
 #include <cmath>
@@ -40,7 +49,7 @@ namespace swarmcap {
 // likelihood evaluation. Deterministic for a given rng state. The tables
 // are built (std::exp / std::log) during static initialisation: do not
 // call it from another static initialiser. Candidate for util/random.h.
-double ZigguratNormal(Rng& rng);
+inline double ZigguratNormal(Rng& rng);
 
 // Two uniforms in [0, 1) with 32 bits each from one NextU64() (the
 // swarms' phi1, phi2 per dimension).

@@ -1,9 +1,14 @@
 #include "swarmcap/track/init.h"
 
 #include <algorithm>
+#include <array>
+#include <functional>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <numeric>
+
+#include <Eigen/SVD>
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/epipolar.h"
@@ -24,7 +29,261 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 // use the frame index).
 constexpr uint64_t kInitStreamBase = uint64_t{1} << 40;
 
+// Articulated ICP against unlabelled 3-D points: every model marker is
+// matched one-to-one to a point (greedily, nearest pairs first, pairs
+// farther than max_pair_m left out), the pose is fitted to the matches by
+// Levenberg-Marquardt (optim/marker_fit.h), and again until the matches stop
+// changing. The one-to-one matching keeps two limbs off the same points.
+Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& points, Eigen::VectorXd q,
+                                int iterations, double max_pair_m) {
+  BodyData data(model);
+  const Eigen::Index np = points.cols();
+  std::vector<int> previous;
+  MarkerFitOptions fo;
+  fo.max_iterations = 30;
+  for (int it = 0; it < iterations; ++it) {
+    ForwardKinematics(model, q, &data);
+    struct Pair {
+      double d2;
+      int marker, point;
+    };
+    std::vector<Pair> pairs;
+    for (int m = 0; m < kNumMarkers; ++m) {
+      for (Eigen::Index p = 0; p < np; ++p) {
+        const double d2 = (data.markers.col(m) - points.col(p)).squaredNorm();
+        if (d2 <= max_pair_m * max_pair_m) pairs.push_back({d2, m, static_cast<int>(p)});
+      }
+    }
+    std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d2 < b.d2; });
+    std::vector<int> match(kNumMarkers, -1);
+    std::vector<bool> used(np, false);
+    for (const Pair& pr : pairs) {
+      if (match[pr.marker] >= 0 || used[pr.point]) continue;
+      match[pr.marker] = pr.point;
+      used[pr.point] = true;
+    }
+    if (match == previous) break;
+    previous = match;
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame();
+    int matched = 0;
+    for (int m = 0; m < kNumMarkers; ++m) {
+      if (match[m] < 0) continue;
+      target.col(m) = points.col(match[m]);
+      ++matched;
+    }
+    if (matched < 4) break;
+    FitPoseToMarkers(model, target, fo, &q, &data);
+  }
+  return q;
+}
+
+
+// Rigid transform (R, t) minimising sum |R src_k + t - dst_k|^2 (Kabsch).
+void Kabsch(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, Eigen::Matrix3d* r, Eigen::Vector3d* t) {
+  const Eigen::Vector3d cs = src.rowwise().mean(), cd = dst.rowwise().mean();
+  const Eigen::Matrix3d h = (src.colwise() - cs) * (dst.colwise() - cd).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) d(2, 2) = -1;
+  *r = svd.matrixV() * d * svd.matrixU().transpose();
+  *t = cd - *r * cs;
+}
+
+constexpr int kTorsoMarkers[6] = {kLHip, kRHip, kNeck, kPelvis, kLShoulder, kRShoulder};
+// Chains hanging from the torso: anchor first.
+struct Chain {
+  int length;
+  int markers[4];
+};
+constexpr Chain kChains[5] = {{4, {kLShoulder, kLElbow, kLWrist, kLHand}},
+                              {4, {kRShoulder, kRElbow, kRWrist, kRHand}},
+                              {4, {kLHip, kLKnee, kLAnkle, kLToe}},
+                              {4, {kRHip, kRKnee, kRAnkle, kRToe}},
+                              {2, {kNeck, kHeadTop}}};
+
+struct ChainCandidate {
+  double score = 0.0;
+  int points[3] = {-1, -1, -1};  // the points of markers[1..], -1 = missing
+};
+
 }  // namespace
+
+std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::Matrix3Xd& points,
+                                          double tolerance_m, int max_candidates) {
+  std::vector<Eigen::Matrix3Xd> out;
+  const int n = static_cast<int>(points.cols());
+  if (n < 3 || max_candidates < 1) return out;
+  // The model's layout: the torso markers are rigid with the root; the
+  // chains' links have fixed lengths.
+  BodyData data(model);
+  ForwardKinematics(model, model.RestPose(), &data);
+  const Eigen::Matrix3Xd& rest = data.markers;
+  auto len = [&](int a, int b) { return (rest.col(a) - rest.col(b)).norm(); };
+  auto dist = [&](int i, int j) { return (points.col(i) - points.col(j)).norm(); };
+  const double tol = tolerance_m;
+
+  // 1. Torso candidates from triples (l_hip, r_hip, neck).
+  struct Torso {
+    double score;
+    std::array<int, 6> label;          // point of each kTorsoMarkers entry, -1 = missing
+    std::array<Eigen::Vector3d, 6> at; // its position (predicted when missing)
+  };
+  std::vector<Torso> torsos;
+  const double l01 = len(kLHip, kRHip), l02 = len(kLHip, kNeck), l12 = len(kRHip, kNeck);
+  Eigen::Matrix3Xd tmpl(3, 6);
+  for (int k = 0; k < 6; ++k) tmpl.col(k) = rest.col(kTorsoMarkers[k]);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      if (j == i || std::abs(dist(i, j) - l01) > tol) continue;
+      for (int k = 0; k < n; ++k) {
+        if (k == i || k == j || std::abs(dist(i, k) - l02) > tol || std::abs(dist(j, k) - l12) > tol) continue;
+        Torso t;
+        t.label = {i, j, k, -1, -1, -1};
+        Eigen::Matrix3d r;
+        Eigen::Vector3d tr;
+        Eigen::Matrix3Xd dst(3, 3);
+        dst << points.col(i), points.col(j), points.col(k);
+        Kabsch(tmpl.leftCols(3), dst, &r, &tr);
+        int found = 3;
+        for (int m = 3; m < 6; ++m) {
+          const Eigen::Vector3d p = r * tmpl.col(m) + tr;
+          int best = -1;
+          double bd = tol;
+          for (int q = 0; q < n; ++q) {
+            if (q == i || q == j || q == k || (m > 3 && (q == t.label[3] || q == t.label[4]))) continue;
+            const double d = (points.col(q) - p).norm();
+            if (d < bd) {
+              bd = d;
+              best = q;
+            }
+          }
+          t.label[m] = best;
+          found += best >= 0;
+        }
+        // Refit on everything found.
+        Eigen::Matrix3Xd src(3, found), dst2(3, found);
+        for (int m = 0, c = 0; m < 6; ++m) {
+          if (t.label[m] < 0) continue;
+          src.col(c) = tmpl.col(m);
+          dst2.col(c++) = points.col(t.label[m]);
+        }
+        Kabsch(src, dst2, &r, &tr);
+        double sum2 = 0;
+        for (int m = 0; m < 6; ++m) {
+          t.at[m] = r * tmpl.col(m) + tr;
+          if (t.label[m] >= 0) {
+            t.at[m] = points.col(t.label[m]);
+            sum2 += (points.col(t.label[m]) - (r * tmpl.col(m) + tr)).squaredNorm();
+          }
+        }
+        t.score = std::sqrt(sum2 / found) + tol * (6 - found);
+        torsos.push_back(t);
+      }
+    }
+  }
+  std::stable_sort(torsos.begin(), torsos.end(), [](const Torso& a, const Torso& b) { return a.score < b.score; });
+
+  // 2. For each of the best torsos, the chains: candidate point sequences
+  // whose links match the bone lengths, then the disjoint combination of
+  // lowest total error (a missing marker costs `tol`).
+  std::vector<std::array<int, 6>> seen;
+  for (const Torso& t : torsos) {
+    if (static_cast<int>(out.size()) >= max_candidates) break;
+    if (std::find(seen.begin(), seen.end(), t.label) != seen.end()) continue;
+    seen.push_back(t.label);
+    std::vector<bool> used(n, false);
+    for (int l : t.label) {
+      if (l >= 0) used[l] = true;
+    }
+    auto anchor_pos = [&](int marker) {
+      for (int m = 0; m < 6; ++m) {
+        if (kTorsoMarkers[m] == marker) return t.at[m];
+      }
+      return Eigen::Vector3d(rest.col(marker));
+    };
+    std::array<std::vector<ChainCandidate>, 5> cands;
+    for (int c = 0; c < 5; ++c) {
+      const Chain& ch = kChains[c];
+      std::vector<ChainCandidate>& list = cands[c];
+      // Depth-first over the links.
+      ChainCandidate cur;
+      std::function<void(int, const Eigen::Vector3d&, double, double)> extend =
+          [&](int step, const Eigen::Vector3d& from, double carried_len, double score) {
+            if (step == ch.length) {
+              cur.score = score;
+              list.push_back(cur);
+              return;
+            }
+            const double l = carried_len + len(ch.markers[step - 1], ch.markers[step]);
+            bool any = false;
+            for (int q = 0; q < n; ++q) {
+              if (used[q]) continue;
+              const double e = std::abs((points.col(q) - from).norm() - l);
+              // A link across a missing marker only bounds the distance.
+              const double err = carried_len > 0 ? std::max(0.0, (points.col(q) - from).norm() - l) : e;
+              if (err > tol) continue;
+              bool dup = false;
+              for (int s2 = 1; s2 < step; ++s2) dup = dup || cur.points[s2 - 1] == q;
+              if (dup) continue;
+              any = true;
+              cur.points[step - 1] = q;
+              extend(step + 1, points.col(q), 0.0, score + err);
+            }
+            cur.points[step - 1] = -1;
+            // The marker may be missing (not triangulated).
+            extend(step + 1, from, l, score + tol);
+            (void)any;
+          };
+      cur = ChainCandidate();
+      extend(1, anchor_pos(ch.markers[0]), 0.0, 0.0);
+      std::stable_sort(list.begin(), list.end(),
+                       [](const ChainCandidate& a, const ChainCandidate& b) { return a.score < b.score; });
+      if (list.size() > 12) list.resize(12);
+    }
+    // The disjoint combination of lowest total score.
+    std::array<int, 5> pick{}, best_pick{};
+    double best_total = std::numeric_limits<double>::infinity();
+    std::function<void(int, double)> combine = [&](int c, double total) {
+      if (total >= best_total) return;
+      if (c == 5) {
+        best_total = total;
+        best_pick = pick;
+        return;
+      }
+      for (int k = 0; k < static_cast<int>(cands[c].size()); ++k) {
+        const ChainCandidate& cc = cands[c][k];
+        bool clash = false;
+        for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+          const int q = cc.points[s2];
+          if (q >= 0 && used[q]) clash = true;
+        }
+        if (clash) continue;
+        for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+          if (cc.points[s2] >= 0) used[cc.points[s2]] = true;
+        }
+        pick[c] = k;
+        combine(c + 1, total + cc.score);
+        for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+          if (cc.points[s2] >= 0) used[cc.points[s2]] = false;
+        }
+      }
+    };
+    combine(0, 0.0);
+    if (!std::isfinite(best_total)) continue;
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame();
+    for (int m = 0; m < 6; ++m) {
+      if (t.label[m] >= 0) target.col(kTorsoMarkers[m]) = points.col(t.label[m]);
+    }
+    for (int c = 0; c < 5; ++c) {
+      const ChainCandidate& cc = cands[c][best_pick[c]];
+      for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+        if (cc.points[s2] >= 0) target.col(kChains[c].markers[s2 + 1]) = points.col(cc.points[s2]);
+      }
+    }
+    out.push_back(target);
+  }
+  return out;
+}
 
 bool TriangulationOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
@@ -50,7 +309,13 @@ bool AutoInitOptions::IsValid(std::string* error) const {
     return fail("start_sigma_scale must be >= 1");
   }
   if (final_rounds < 0) return fail("final_rounds must be >= 0");
+  if (!(label_tolerance_m > 0.0)) return fail("label_tolerance_m must be > 0");
+  if (label_candidates < 1) return fail("label_candidates must be >= 1");
+  if (icp_iterations < 0) return fail("icp_iterations must be >= 0");
+  if (!(icp_max_pair_m > 0.0)) return fail("icp_max_pair_m must be > 0");
   if (!std::isfinite(wide_gate_px)) return fail("wide_gate_px must be finite");
+  if (!(point_prior_scale_m > 0.0)) return fail("point_prior_scale_m must be > 0");
+  if (!(point_prior_weight >= 0.0)) return fail("point_prior_weight must be >= 0");
   return true;
 }
 
@@ -88,7 +353,11 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
     return best;
   };
 
-  std::vector<TriangulatedPoint> candidates;
+  struct Candidate {
+    TriangulatedPoint point;
+    std::vector<std::pair<int, int>> used;  // (view, detection) it explains
+  };
+  std::vector<Candidate> candidates;
   std::vector<Matrix34d> sel_proj;
   std::vector<Eigen::Vector2d> sel_px;
   for (int i = 0; i < nv; ++i) {
@@ -114,42 +383,47 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
           if (static_cast<int>(sel_proj.size()) < options.min_views) continue;
           const TriangulationResult all = TriangulateDlt(sel_proj, sel_px);
           if (!all.ok || !all.in_front_of_all) continue;
-          // Keep it when every supporting view still agrees.
+          // Keep it when enough views still agree.
+          Candidate c;
           double sum2 = 0;
-          int views = 0;
           for (int v = 0; v < nv; ++v) {
             double d2 = 0;
-            if (support(v, all.point_world, &d2) < 0) continue;
+            const int k = support(v, all.point_world, &d2);
+            if (k < 0) continue;
             sum2 += d2;
-            ++views;
+            c.used.emplace_back(v, k);
           }
+          const int views = static_cast<int>(c.used.size());
           if (views < options.min_views) continue;
-          TriangulatedPoint p;
-          p.position = all.point_world;
-          p.views = views;
-          p.rms_px = std::sqrt(sum2 / views);
-          candidates.push_back(p);
+          c.point.position = all.point_world;
+          c.point.views = views;
+          c.point.rms_px = std::sqrt(sum2 / views);
+          candidates.push_back(std::move(c));
         }
       }
     }
   }
-  // Most-supported, most-consistent first; merge duplicates (the same point
-  // found from several view pairs).
-  std::stable_sort(candidates.begin(), candidates.end(), [](const TriangulatedPoint& a, const TriangulatedPoint& b) {
-    if (a.views != b.views) return a.views > b.views;
-    return a.rms_px < b.rms_px;
+  // Most-supported, most-consistent first. A detection is the image of one
+  // point: a candidate with fewer than two detections that no better point
+  // explains is a ghost (or the same point found from another view pair)
+  // and is dropped, as is one within merge_distance_m of a kept point. (Two
+  // markers that coincide in one view may share that detection.)
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.point.views != b.point.views) return a.point.views > b.point.views;
+    return a.point.rms_px < b.point.rms_px;
   });
+  std::vector<std::vector<bool>> taken(nv);
+  for (int v = 0; v < nv; ++v) taken[v].assign(px[v].size(), false);
   std::vector<TriangulatedPoint> out;
   const double merge2 = options.merge_distance_m * options.merge_distance_m;
-  for (const TriangulatedPoint& c : candidates) {
-    bool dup = false;
-    for (const TriangulatedPoint& o : out) {
-      if ((o.position - c.position).squaredNorm() <= merge2) {
-        dup = true;
-        break;
-      }
-    }
-    if (!dup) out.push_back(c);
+  for (const Candidate& c : candidates) {
+    int fresh = 0;
+    for (const auto& [v, k] : c.used) fresh += !taken[v][k];
+    bool reject = fresh < 2;
+    for (const TriangulatedPoint& o : out) reject = reject || (o.position - c.point.position).squaredNorm() <= merge2;
+    if (reject) continue;
+    for (const auto& [v, k] : c.used) taken[v][k] = true;
+    out.push_back(c.point);
   }
   return out;
 }
@@ -164,6 +438,7 @@ nlohmann::json InitResult::ToJson() const {
     j["fit_rms_mm"] = fit_rms_mm;
   } else {
     j["triangulated_points"] = triangulated_points;
+    j["labellings"] = labellings;
     j["root_guess"] = {root_guess.x(), root_guess.y(), root_guess.z()};
     j["hypothesis_yaw_deg"] = nlohmann::json::array();
     for (double y : hypothesis_yaw_rad) j["hypothesis_yaw_deg"].push_back(RadToDeg(y));
@@ -237,12 +512,42 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
     wide.likelihood.gate_px = std::max(wide.likelihood.gate_px, ao.wide_gate_px);
     if (wide.likelihood.miss_penalty_px2 >= 0.0) wide.likelihood.miss_penalty_px2 = -1.0;  // rho(gate)
   }
-  Tracker search(model, tracker.rig(), tracker.fps(), wide);
+  // Anatomical limits keep knees and elbows from bending backwards, which
+  // would let a body facing the other way (left and right swapped) explain
+  // the detections as well as the right one.
+  const BodyModel limited = ao.anatomical_limits ? model.WithLimits(AnatomicalLimits(model)) : model;
+  Tracker search(limited, tracker.rig(), tracker.fps(), wide);
   search.SetFrame(detections, frame);
+  Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(points.size()));
+  for (size_t i = 0; i < points.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = points[i].position;
+  if (ao.point_prior_weight > 0.0 && !points.empty()) search.SetPointPrior(pts, ao.point_prior_scale_m, ao.point_prior_weight);
   tracker.SetFrame(detections, frame);
-  const int nh = ao.yaw_hypotheses;
   Eigen::VectorXd best_q;
   double best_cost = 0.0;
+  // Hypotheses from labelled points: each labelling is fitted by
+  // Levenberg-Marquardt, put into the limits and swept once.
+  if (ao.label_points && !points.empty()) {
+    const std::vector<Eigen::Matrix3Xd> labelled = LabelPoints(model, pts, ao.label_tolerance_m, ao.label_candidates);
+    out.labellings = static_cast<int>(labelled.size());
+    MarkerFitOptions fo;
+    for (size_t h = 0; h < labelled.size(); ++h) {
+      Eigen::VectorXd q = InitialPoseFromMarkers(model, labelled[h]);
+      FitPoseToMarkers(model, labelled[h], fo, &q, &data);
+      limited.ClampToLimits(&q);
+      const SweepResult s = search.Sweep(q, 1.0, kInitStreamBase + (uint64_t{1} << 29) + h);
+      out.evaluations += s.evaluations + 1;
+      const double cost = search.Cost(s.q);
+      out.hypothesis_yaw_rad.push_back(s.q[3]);
+      out.hypothesis_cost.push_back(cost);
+      if (h == 0 || cost < best_cost) {
+        best_cost = cost;
+        best_q = s.q;
+        out.best_hypothesis = static_cast<int>(h);
+      }
+    }
+  }
+  // Without a labelling: the search over headings.
+  const int nh = out.labellings > 0 ? 0 : ao.yaw_hypotheses;
   for (int h = 0; h < nh; ++h) {
     Eigen::VectorXd q = rest;
     q.head<3>() = root;
@@ -257,15 +562,23 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
       out.evaluations += s.evaluations;
       q = s.q;
     }
-    // Rank the hypotheses with the tracking likelihood.
-    const double cost = tracker.Cost(q);
+    if (ao.icp_iterations > 0 && !points.empty()) {
+      Eigen::VectorXd fitted = FitPoseToPoints(model, pts, q, ao.icp_iterations, ao.icp_max_pair_m);
+      limited.ClampToLimits(&fitted);
+      const SweepResult s = search.Sweep(fitted, 1.0, kInitStreamBase + static_cast<uint64_t>(h) * 1024 + 512);
+      out.evaluations += s.evaluations;
+      if (search.Cost(s.q) < search.Cost(q)) q = s.q;
+      out.evaluations += 2;
+    }
+    // Rank the hypotheses (with the point prior).
+    const double cost = search.Cost(q);
     ++out.evaluations;
     out.hypothesis_yaw_rad.push_back(yaw);
     out.hypothesis_cost.push_back(cost);
     if (h == 0 || cost < best_cost) {
       best_cost = cost;
       best_q = q;
-      out.best_hypothesis = h;
+      out.best_hypothesis = static_cast<int>(out.hypothesis_cost.size()) - 1;
     }
   }
   for (int r = 0; r < ao.final_rounds; ++r) {
@@ -275,7 +588,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
     best_cost = s.cost;
   }
   out.q = best_q;
-  out.cost = best_cost;
+  out.cost = ao.final_rounds > 0 ? best_cost : tracker.Cost(best_q);
   out.ms = MsSince(t0);
   return out;
 }

@@ -2,20 +2,29 @@
 //
 //  - truth: the paper's protocol (section IV): the ground-truth pose, i.e.
 //    the oracle fit (track/oracle_fit.h) of the truth markers of frame 0.
-//  - auto: no ground truth. The detections of frame 0 are triangulated
-//    (every pair of views is matched by the symmetric epipolar distance of
-//    the undistorted detections, each match is triangulated by DLT and
-//    kept when it reprojects onto a detection in at least min_views views;
-//    duplicates are merged). The root is put at the points' centroid
-//    (horizontally) and at the subject's rest pelvis height above the
-//    lowest point, standing upright in the model's rest pose. Then a global
-//    search: yaw_hypotheses headings (evenly spaced about the vertical),
-//    each refined by `rounds` sweeps of the six stages on frame 0 with
-//    sigma scaled from start_sigma_scale down to 1 and a likelihood whose
-//    gate is widened to wide_gate_px (a wide basin for limbs that start far
-//    from their detections); the hypothesis of lowest cost is refined by
-//    final_rounds sweeps with the tracking likelihood and sigma, and the
-//    result starts the tracking.
+//  - auto: no ground truth.
+//    1. Triangulation: the detections of frame 0 are undistorted, every pair
+//       of views is matched by the symmetric epipolar distance, each match
+//       is triangulated by DLT and kept when it reprojects onto a detection
+//       in at least min_views views; a candidate that explains fewer than
+//       two detections not already explained by a better one is a ghost.
+//    2. Root: at the points' median (horizontally) and at the subject's
+//       rest pelvis height above the lowest point, upright, every joint at
+//       its rest angle.
+//    3. Global search over yaw_hypotheses headings (evenly spaced about the
+//       vertical). Each is refined by `rounds` sweeps of the six stages
+//       with sigma scaled from start_sigma_scale down to 1, under
+//       anatomical joint limits (else a body facing the other way with its
+//       knees bent backwards explains the detections as well), a robust
+//       gate widened to wide_gate_px (a wide basin for limbs far from their
+//       detections) and a term asking every triangulated point to be
+//       explained by a model marker (the likelihoods only ask each model
+//       marker to be explained, so two limbs can share detections). Then
+//       articulated ICP on the triangulated points (one-to-one matches,
+//       Levenberg-Marquardt) and one more sweep; the ICP result is kept
+//       when it costs less. The heading of lowest cost wins.
+//    4. final_rounds sweeps with the tracking likelihood and sigma; the
+//       result starts the tracking (frame 0 is then tracked from it).
 #pragma once
 
 #include <cstdint>
@@ -56,13 +65,48 @@ struct TriangulatedPoint {
 std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detections& detections, int frame,
                                                      const TriangulationOptions& options = {});
 
+// Labels unlabelled 3-D points (3 x P, e.g. TriangulateDetections) as the
+// body model's markers, from the model's geometry alone: the six torso
+// markers (pelvis, hips, shoulders, neck) are rigid with the root, so
+// triples of points whose distances match (l_hip, r_hip, neck) give rigid
+// torso placements (Kabsch), each completed by the nearest points to the
+// other three; from each torso the limbs (shoulder -> elbow -> wrist ->
+// hand, hip -> knee -> ankle -> toe, neck -> head_top) are chains of
+// points whose distances match the model's link lengths within
+// tolerance_m (a marker may be missing: it costs tolerance_m), and the
+// disjoint combination of chains with the least total error wins. Returns
+// up to max_candidates targets (3 x kNumMarkers, NaN = unlabelled), the
+// best torso fit first. A torso facing the other way (left and right
+// swapped) fits nearly as well, which is why several are returned.
+std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::Matrix3Xd& points,
+                                          double tolerance_m, int max_candidates);
+
 struct AutoInitOptions {
   TriangulationOptions triangulation;
+  // Label the triangulated points by the model's geometry (LabelPoints) and
+  // start from the fits of the label_candidates best labellings; the
+  // heading search below runs only when no labelling is found.
+  bool label_points = true;
+  double label_tolerance_m = 0.04;  // > 0
+  int label_candidates = 6;         // >= 1
   int yaw_hypotheses = 8;          // headings 360 / N degrees apart; >= 1
   int rounds = 4;                  // sweeps per hypothesis; >= 1
   double start_sigma_scale = 5.0;  // sigma multiplier of the first round (then geometric down to 1); >= 1
   int final_rounds = 2;            // sweeps of the best hypothesis with the tracking settings; >= 0
   double wide_gate_px = 150.0;     // robust likelihood gate during the hypothesis search (<= 0: unchanged)
+  // During the hypothesis search every triangulated point must be explained
+  // by a model marker (Tracker::SetPointPrior): weight (0: off) and scale.
+  double point_prior_weight = 1.0;     // >= 0
+  double point_prior_scale_m = 0.02;   // > 0
+  // The hypothesis search respects the anatomical joint limits
+  // (body/joint_limits.h), so that a knee cannot bend backwards and a body
+  // facing the other way cannot mimic the right one.
+  bool anatomical_limits = true;
+  // After its sweeps every hypothesis is fitted to the triangulated points
+  // by articulated ICP (one-to-one matches, Levenberg-Marquardt), then swept
+  // once more; the ICP result is kept when it costs less.
+  int icp_iterations = 10;              // >= 0 (0: off)
+  double icp_max_pair_m = 0.3;          // > 0
   bool IsValid(std::string* error) const;
 };
 
@@ -76,6 +120,7 @@ struct InitResult {
   double fit_rms_mm = -1.0;  // the oracle fit's RMS marker residual at frame 0
   // auto
   int triangulated_points = 0;
+  int labellings = 0;  // hypotheses from labelled points (0: the heading search ran)
   Eigen::Vector3d root_guess = Eigen::Vector3d::Zero();
   std::vector<double> hypothesis_yaw_rad;
   std::vector<double> hypothesis_cost;

@@ -126,7 +126,9 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
                        {"p0_scale", result.p0_scale},
                        {"refine_root", options.refine_root},
                        {"root_refine_factor", options.root_refine_factor},
-                       {"include_center", options.include_center}};
+                       {"include_center", options.include_center},
+                       {"point_prior_weight", options.point_prior_weight},
+                       {"point_prior_scale_m", options.point_prior_scale_m}};
   j["init"] = result.init.ToJson();
   const int n = static_cast<int>(result.frames.size());
   j["frames"] = n;

@@ -1,6 +1,8 @@
 #include "swarmcap/track/tracker.h"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <string>
 
@@ -43,6 +45,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(root_refine_factor > 0.0 && root_refine_factor <= 1.0)) {
     return fail("root_refine_factor must be in (0, 1]");
   }
+  if (!(point_prior_weight >= 0.0) || !std::isfinite(point_prior_weight)) {
+    return fail("point_prior_weight must be >= 0");
+  }
+  if (!(point_prior_scale_m > 0.0) || !std::isfinite(point_prior_scale_m)) {
+    return fail("point_prior_scale_m must be > 0");
+  }
   if (threads < 1) return fail("threads must be >= 1");
   if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
@@ -68,12 +76,36 @@ double TrackerOptions::P0Scale(double fps) const {
 // Routes each thread's calls to its own StageEvaluator.
 class Tracker::StageObjective : public Objective {
  public:
-  explicit StageObjective(std::vector<std::unique_ptr<StageEvaluator>>& evaluators) : evaluators_(evaluators) {}
-  double Evaluate(const Eigen::VectorXd& x, int thread) override { return evaluators_[thread]->Evaluate(x); }
+  explicit StageObjective(Tracker& tracker) : tracker_(tracker) {}
+  double Evaluate(const Eigen::VectorXd& x, int thread) override {
+    StageEvaluator& e = *tracker_.evaluators_[thread];
+    const double cost = e.Evaluate(x);
+    if (tracker_.prior_weight_ <= 0.0) return cost;
+    return cost + tracker_.PointPriorCost(e.last_data());
+  }
 
  private:
-  std::vector<std::unique_ptr<StageEvaluator>>& evaluators_;
+  Tracker& tracker_;
 };
+
+void Tracker::SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight) {
+  SWARMCAP_CHECK(scale_m > 0.0);
+  prior_points_ = points;
+  prior_inv_scale2_ = 1.0 / (scale_m * scale_m);
+  prior_weight_ = points.cols() > 0 ? weight : 0.0;
+}
+
+double Tracker::PointPriorCost(const BodyData& data) const {
+  const Eigen::Index n = prior_points_.cols();
+  double sum = 0.0;
+  for (Eigen::Index p = 0; p < n; ++p) {
+    const Eigen::Vector3d x = prior_points_.col(p);
+    double best = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < kNumMarkers; ++m) best = std::min(best, (data.markers.col(m) - x).squaredNorm());
+    sum += std::log1p(best * prior_inv_scale2_);
+  }
+  return prior_weight_ * sum / static_cast<double>(n);
+}
 
 Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const TrackerOptions& options)
     : model_(model), rig_(rig), fps_(fps), options_(options) {
@@ -141,39 +173,49 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   obs_.SetFrame(detections, frame);
 }
 
-double Tracker::Cost(const Eigen::VectorXd& q) { return evaluators_[0]->EvaluateFull(q); }
+double Tracker::Cost(const Eigen::VectorXd& q) {
+  StageEvaluator& e = *evaluators_[0];
+  const double cost = e.EvaluateFull(q);
+  if (prior_weight_ <= 0.0) return cost;
+  return cost + PointPriorCost(e.last_data());
+}
+
+double Tracker::SearchStage(int stage, double sigma_scale, uint64_t stream, Eigen::VectorXd* q, long* evaluations) {
+  SWARMCAP_CHECK(stage >= 0 && stage < kNumPartitions);
+  SWARMCAP_CHECK(q->size() == kNumBodyParams);
+  SWARMCAP_CHECK(sigma_scale > 0.0);
+  const Stage& st = stages_[stage];
+  for (auto& e : evaluators_) {
+    e->SetStage(st.params);
+    e->SetBase(*q);
+  }
+  SearchSpace space;
+  space.center = *q;
+  space.params = st.params;
+  space.sigma = sigma_scale * st.sigma;
+  space.lower = st.lower;
+  space.upper = st.upper;
+  OptimizerOptions oo;
+  oo.particles = budgets_[stage].particles;
+  oo.iterations = budgets_[stage].iterations;
+  oo.threads = options_.threads;
+  oo.include_center = options_.include_center;
+  oo.seed = DeriveSeed(options_.seed, {stream, static_cast<uint64_t>(stage)});
+  StageObjective objective(*this);
+  OptimizerSummary summary = optimizer_->Minimize(objective, space, oo);
+  if (evaluations) *evaluations += summary.evaluations;
+  *q = std::move(summary.best);
+  return summary.best_cost;
+}
 
 SweepResult Tracker::Sweep(const Eigen::VectorXd& start, double sigma_scale, uint64_t stream) {
   SWARMCAP_CHECK(start.size() == kNumBodyParams);
-  SWARMCAP_CHECK(sigma_scale > 0.0);
   SweepResult out;
   out.q = start;
-  StageObjective objective(evaluators_);
   for (int s = 0; s < kNumPartitions; ++s) {
     const auto t0 = std::chrono::steady_clock::now();
-    const Stage& st = stages_[s];
-    for (auto& e : evaluators_) {
-      e->SetStage(st.params);
-      e->SetBase(out.q);
-    }
-    SearchSpace space;
-    space.center = out.q;
-    space.params = st.params;
-    space.sigma = sigma_scale * st.sigma;
-    space.lower = st.lower;
-    space.upper = st.upper;
-    OptimizerOptions oo;
-    oo.particles = budgets_[s].particles;
-    oo.iterations = budgets_[s].iterations;
-    oo.threads = options_.threads;
-    oo.include_center = options_.include_center;
-    oo.seed = DeriveSeed(options_.seed, {stream, static_cast<uint64_t>(s)});
-    OptimizerSummary summary = optimizer_->Minimize(objective, space, oo);
-    out.evaluations += summary.evaluations;
-    const double cost = summary.best_cost;
-    out.q = std::move(summary.best);
-    out.cost = cost;
-    out.stage_cost[s] = cost;
+    out.cost = SearchStage(s, sigma_scale, stream, &out.q, &out.evaluations);
+    out.stage_cost[s] = out.cost;
     out.stage_ms[s] = MsSince(t0);
   }
   return out;
@@ -222,6 +264,13 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   Eigen::VectorXd previous = out.init.q;
   out.frames.reserve(n);
   for (int f = 0; f < n; ++f) {
+    if (options.point_prior_weight > 0.0) {
+      const std::vector<TriangulatedPoint> pts =
+          TriangulateDetections(take.rig, take.detections, f, options.auto_init.triangulation);
+      Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
+      for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i].position;
+      tracker.SetPointPrior(m, options.point_prior_scale_m, options.point_prior_weight);
+    }
     FrameEstimate est = tracker.TrackFrame(take.detections, f, previous);
     previous = est.q;
     ForwardKinematics(model, est.q, &data);

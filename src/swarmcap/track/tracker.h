@@ -72,6 +72,14 @@ struct TrackerOptions {
   // worse; false samples every particle, as the paper does.
   bool include_center = true;
 
+  // Not in the paper: every frame's detections are triangulated (init.h)
+  // and Tracker::SetPointPrior asks each point to be explained by a model
+  // marker, with this weight (0: off, the paper's tracker) and scale. It
+  // keeps a limb from settling on another limb's detections (legs crossing
+  // in a walk), which the likelihoods alone do not prevent.
+  double point_prior_weight = 0.0;    // >= 0
+  double point_prior_scale_m = 0.02;  // > 0
+
   int threads = 1;     // >= 1
   uint64_t seed = 1;
   std::string init = "truth";  // "truth" | "auto" (init.h)
@@ -121,8 +129,21 @@ class Tracker {
   // sigma multiplied by sigma_scale; stage s draws from
   // DeriveSeed(seed, {stream, s}).
   SweepResult Sweep(const Eigen::VectorXd& start, double sigma_scale, uint64_t stream);
+  // One stage of a sweep: searches stage `stage` (0-5) around *q and
+  // replaces *q by the result; returns its cost and adds the evaluations
+  // spent to *evaluations (when given).
+  double SearchStage(int stage, double sigma_scale, uint64_t stream, Eigen::VectorXd* q, long* evaluations);
   // SetFrame + Sweep(previous, 1, frame), timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
+
+  // An extra cost term for the automatic initialisation (init.h): every
+  // point of `points` (3 x P, world, metres) should be explained by a model
+  // marker; weight * mean_p log(1 + (d_p / scale_m)^2), d_p the distance of
+  // point p to its nearest model marker, is added to every cost. The
+  // likelihoods only ask every model marker to be explained by a detection,
+  // so a pose with two limbs on the same detections scores as well as the
+  // right one; this term tells them apart. weight <= 0 or no point: off.
+  void SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight);
 
   const BodyModel& model() const { return model_; }
   const Rig& rig() const { return rig_; }
@@ -158,6 +179,10 @@ class Tracker {
   std::unique_ptr<Optimizer> optimizer_;
   FrameObservations obs_;
   std::vector<std::unique_ptr<StageEvaluator>> evaluators_;  // one per thread
+  Eigen::Matrix3Xd prior_points_;
+  double prior_inv_scale2_ = 0.0;
+  double prior_weight_ = 0.0;
+  double PointPriorCost(const BodyData& data) const;
 };
 
 // The whole take, in memory.

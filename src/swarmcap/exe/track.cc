@@ -1,0 +1,118 @@
+// swarmcap track: the paper's tracker (annealed PSO, six-stage search) on a take.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/exe/commands.h"
+#include "swarmcap/exe/pipeline.h"
+#include "swarmcap/track/presets.h"
+#include "swarmcap/util/error.h"
+
+namespace swarmcap::exe {
+
+void AddTrackCommand(CLI::App& app) {
+  struct Args {
+    std::string take, out, mapping;
+    TrackerOptions options;
+    int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
+    bool no_root_refine = false, sample_center = false, json = false, quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  TrackerOptions& o = a->options;
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Track a take: annealed PSO over the six body partitions, frame by frame; writes poses.csv, "
+               "markers.csv, motion.bvh, frames.csv and summary.json");
+  cmd->add_option("--take", a->take, "take folder")->required();
+  cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_option("--algorithm", o.algorithm, "optimizer: apso (the paper's annealed PSO) or pso (classic)")
+      ->check(CLI::IsMember({"apso", "pso"}))
+      ->capture_default_str();
+  cmd->add_option("--likelihood", o.likelihood.type,
+                  "robust (gated reprojection, ours) or epipolar (the paper's II.C)")
+      ->check(CLI::IsMember({"robust", "epipolar"}))
+      ->capture_default_str();
+  cmd->add_option("--config", o.config, "particle budget preset: " + ConfigPresetNames())->capture_default_str();
+  cmd->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  cmd->add_option("--threads", o.threads, "threads evaluating particles (the result does not depend on it)")
+      ->capture_default_str();
+  cmd->add_option("--init", o.init, "frame 0: truth (the oracle fit of the truth) or auto (no ground truth)")
+      ->check(CLI::IsMember({"truth", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--particles", a->particles, "particles of stages 1-5 (default: the preset's)");
+  cmd->add_option("--iterations", a->iterations, "iterations of stages 1-5 (default: the preset's)");
+  cmd->add_option("--head-particles", a->head_particles, "particles of stage 6, the head (default 30)");
+  cmd->add_option("--head-iterations", a->head_iterations, "iterations of stage 6 (default 10)");
+  cmd->add_option("--sigma-angle-rad", o.sigma_angle_rad, "motion-model sd of every angle at 25 fps (rad)")
+      ->capture_default_str();
+  cmd->add_option("--sigma-translation-m", o.sigma_translation_m,
+                  "motion-model sd of the root translation at 25 fps (m)")
+      ->capture_default_str();
+  cmd->add_option("--p0-scale", o.p0_scale, "factor on P0 (0: automatic, doubled when fps <= 12.5)")
+      ->capture_default_str();
+  cmd->add_flag("--no-root-refine", a->no_root_refine, "do not search the root again in stages 2-6");
+  cmd->add_option("--root-refine-factor", o.root_refine_factor, "sigma factor of that root search")
+      ->capture_default_str();
+  cmd->add_flag("--sample-center", a->sample_center,
+                "sample every starting particle (the paper) instead of starting one at the previous estimate");
+  cmd->add_option("--gate-px", o.likelihood.gate_px, "robust: gating radius (px)")->capture_default_str();
+  cmd->add_option("--kernel-scale-px", o.likelihood.kernel_scale_px, "robust: Cauchy kernel scale (px)")
+      ->capture_default_str();
+  cmd->add_option("--epipolar-weight", o.likelihood.epipolar_weight, "robust: weight of the epipolar term")
+      ->capture_default_str();
+  cmd->add_option("--point-prior", o.point_prior_weight,
+                  "weight of a term asking every frame's triangulated points to be explained (0: off, the paper)")
+      ->capture_default_str();
+  AutoInitOptions& ai = o.auto_init;
+  cmd->add_option("--init-hypotheses", ai.yaw_hypotheses, "auto init: headings tried")->capture_default_str();
+  cmd->add_option("--init-rounds", ai.rounds, "auto init: sweeps per heading")->capture_default_str();
+  cmd->add_option("--init-final-rounds", ai.final_rounds, "auto init: sweeps of the best heading")
+      ->capture_default_str();
+  cmd->add_option("--init-sigma-scale", ai.start_sigma_scale, "auto init: sigma factor of the first sweep")
+      ->capture_default_str();
+  cmd->add_option("--init-gate-px", ai.wide_gate_px, "auto init: robust gate during the search (px)")
+      ->capture_default_str();
+  cmd->add_option("--init-point-weight", ai.point_prior_weight,
+                  "auto init: weight of the triangulated-points term (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
+  cmd->add_flag("--json", a->json, "print summary.json");
+  cmd->add_flag("--quiet", a->quiet, "no progress bar");
+  cmd->callback([a] {
+    TrackerOptions& opt = a->options;
+    for (int s = 0; s < kNumPartitions - 1; ++s) {
+      opt.particles[s] = a->particles;
+      opt.iterations[s] = a->iterations;
+    }
+    opt.particles[kNumPartitions - 1] = a->head_particles;
+    opt.iterations[kNumPartitions - 1] = a->head_iterations;
+    if (a->particles < 0 || a->iterations < 0 || a->head_particles < 0 || a->head_iterations < 0) {
+      throw UsageError("--particles and --iterations must be >= 1");
+    }
+    opt.refine_root = !a->no_root_refine;
+    opt.include_center = !a->sample_center;
+    std::string error;
+    if (!opt.IsValid(&error)) throw UsageError(error);
+    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet);
+    if (a->json) {
+      std::printf("%s\n", r.summary.dump(2).c_str());
+      return;
+    }
+    fmt::print("tracked {}: {} frames, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
+               "per frame\n",
+               a->take, r.result.frames.size(), opt.algorithm, opt.likelihood.type, opt.config, opt.seed,
+               r.summary["median_ms"].get<double>(),
+               r.summary["evaluations_per_frame"]["mean"].get<double>());
+    if (r.eval) {
+      fmt::print("  vs truth: mean {:.2f} mm, sd {:.2f} mm, MMTA {:.2f} %, MMTP {:.2f} mm, max over frames "
+                 "{:.2f} mm\n",
+                 r.eval->mean_mm, r.eval->std_mm, r.eval->mmta_pct, r.eval->mmtp_mm, MaxFrameError(*r.eval));
+    }
+    fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json)\n", a->out);
+  });
+}
+
+}  // namespace swarmcap::exe
