@@ -5,6 +5,7 @@
 
 #include "swarmcap/body/joint_mapping.h"
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/io/bvh.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
 
@@ -42,13 +43,16 @@ OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model, const M
 
 void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
                          const std::vector<double>& fitness, const std::vector<long>& evaluations,
-                         const std::vector<double>& ms, const nlohmann::json& summary) {
+                         const std::vector<double>& ms, const nlohmann::json& summary,
+                         const MotionClip* motion) {
   SWARMCAP_CHECK(poses.size() == markers.size());
   SWARMCAP_CHECK(fitness.size() == static_cast<size_t>(poses.size()));
+  SWARMCAP_CHECK(evaluations.size() == fitness.size() && ms.size() == fitness.size());
   const std::string staged = MakeStagingFolder(dir);
   try {
     WritePoseCsv(staged + "/poses.csv", poses);
     WriteMarkerCsv(staged + "/markers.csv", markers);
+    if (motion) WriteBvh(*motion, staged + "/motion.bvh");
     std::string frames = "frame,fitness,evaluations,ms\n";
     char buf[128];
     for (int i = 0; i < poses.size(); ++i) {

@@ -35,10 +35,11 @@ OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model,
                                const MarkerFitOptions& options = {});
 
 // Writes a tracker-style output folder (poses.csv, markers.csv, frames.csv
-// with `frame,fitness,evaluations,ms`, summary.json) without leaving a
-// half-written one. `summary` is written as summary.json.
+// with `frame,fitness,evaluations,ms`, summary.json, and motion.bvh when
+// `motion` is given) without leaving a half-written one.
 void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
                          const std::vector<double>& fitness, const std::vector<long>& evaluations,
-                         const std::vector<double>& ms, const nlohmann::json& summary);
+                         const std::vector<double>& ms, const nlohmann::json& summary,
+                         const MotionClip* motion = nullptr);
 
 }  // namespace swarmcap

@@ -166,25 +166,14 @@ void WriteTrackFolder(const std::string& dir, const TrackResult& result, const M
                       const nlohmann::json& summary) {
   SWARMCAP_CHECK(result.poses.size() == result.markers.size());
   SWARMCAP_CHECK(result.frames.size() == static_cast<size_t>(result.poses.size()));
-  const std::string staged = MakeStagingFolder(dir);
-  try {
-    WritePoseCsv(staged + "/poses.csv", result.poses);
-    WriteMarkerCsv(staged + "/markers.csv", result.markers);
-    WriteBvh(motion, staged + "/motion.bvh");
-    std::string frames = "frame,fitness,evaluations,ms\n";
-    char buf[128];
-    for (const FrameEstimate& f : result.frames) {
-      std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f\n", f.frame, f.fitness, f.evaluations, f.ms);
-      frames += buf;
-    }
-    WriteFileAtomically(staged + "/frames.csv", frames);
-    WriteFileAtomically(staged + "/summary.json", summary.dump(2) + "\n");
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove_all(staged, ec);
-    throw;
+  std::vector<double> fitness, ms;
+  std::vector<long> evaluations;
+  for (const FrameEstimate& f : result.frames) {
+    fitness.push_back(f.fitness);
+    evaluations.push_back(f.evaluations);
+    ms.push_back(f.ms);
   }
-  CommitStagedFolder(staged, dir, "summary.json");
+  WriteEstimateFolder(dir, result.poses, result.markers, fitness, evaluations, ms, summary, &motion);
 }
 
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
