@@ -19,6 +19,7 @@ void AddTrackCommand(CLI::App& app) {
     std::string take, out, mapping;
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
+    bool init_no_limits = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false;
   };
   auto a = std::make_shared<Args>();
@@ -78,6 +79,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--init-point-weight", ai.point_prior_weight,
                   "auto init: weight of the triangulated-points term (0: off)")
       ->capture_default_str();
+  cmd->add_flag("--init-no-limits", a->init_no_limits, "auto init: search without the anatomical joint limits");
   cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
@@ -93,6 +95,7 @@ void AddTrackCommand(CLI::App& app) {
       throw UsageError("--particles and --iterations must be >= 1");
     }
     opt.refine_root = !a->no_root_refine;
+    opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <span>
@@ -50,8 +51,8 @@ inline constexpr int kMaxLikelihoodViews = 32;
 //    gate): each cell lists the detections within the radius of some point
 //    of the cell, so NearestWithin(radius == gate) scans one short list.
 //    Other radii scan the plain grid's cells under the disc.
-// Building all of it costs a few tens of microseconds per frame for ~20-30
-// detections per view.
+// Building all of it (and the pair table) takes about 0.15 ms per 4-view
+// frame of ~20 detections per view (bench/likelihood_bench.cc).
 class FrameObservations {
  public:
   // Prepares the cameras (projectors, fundamental matrices of every view
@@ -74,7 +75,7 @@ class FrameObservations {
   double gate_px() const { return gate_px_; }
 
   // Cell size (px) of every grid for the following SetFrame calls; 0 (the
-  // default) picks sizes from the image and the detections' spread. For
+  // default) picks sizes from the detections' spread and the gate. For
   // tests and tuning.
   void set_grid_cell_px(double cell_px) { grid_cell_px_ = cell_px; }
 
@@ -123,7 +124,7 @@ class FrameObservations {
 
   // One view's gated grid, for loops that query many points against the
   // gate (NearestWithin's fast path). Valid until the next SetFrame or
-  // set_gate_px; only when gate_px() > 0.
+  // set_gate_px; with gate_px() <= 0 it finds nothing.
   struct GateGrid {
     const int* start;
     const int* index;
@@ -244,21 +245,25 @@ struct LikelihoodOptions {
   // rho(d) = scale^2 log(1 + (d / scale)^2) (Cauchy); a view with no
   // detection inside the gate (or where the marker is behind the camera)
   // contributes miss_penalty_px2. The marker's score is the mean over all
-  // views, divided by scale^2 (unitless), plus epipolar_weight times the
-  // epipolar score (epipolar_scale * d_se) of the gated detections.
+  // views, divided by scale^2 (unitless). With epipolar_weight > 0 it adds
+  // that weight times the mean over all view pairs of rho(d_se) / scale^2
+  // between the two views' gated detections, a pair missing one costing
+  // the miss penalty / scale^2 (so that fewer matches never pay less).
   //
-  // Defaults (docs/LIKELIHOOD.md): the noise of the experiments reaches
-  // sigma = 40 mm per axis in 3D, about 5 px per image axis at 5 m with
-  // f = 610 px, so a true detection lies within 3.7 sigma = 18 px of its
-  // marker's projection 99.9 % of the time; the gate (25 px, ~200 mm at
-  // 5 m) keeps those and still gives the swarm a basin of a few motion-model
-  // sigmas; the kernel scale (4 px) keeps the kernel nearly quadratic
-  // over the clean-data and 20 mm range and
-  // flattens beyond 2-3 sigma of the worst noise, so a wrong detection
-  // costs little more than a miss. Missing views cost rho(gate), the same
-  // as the farthest gated match, so the cost is continuous at the gate.
+  // Defaults (docs/LIKELIHOOD.md has the study): our rigs see the subject
+  // at 0.14-0.27 px per mm (the ring is fitted tightly around the motion),
+  // so the experiments' 3D noise of 20 mm is 3-5 px per image axis and
+  // 40 mm 6-11 px. The kernel scale (5 px) is the 20 mm noise: nearly
+  // quadratic for inliers, log-flat for detections a few scales away. The
+  // gate (25 px, ~100 mm at the subject, 5 sigma of the 20 mm noise, 2.5
+  // sigma of the 40 mm one) is wide enough for the swarm's basin (15 px
+  // lost clean walks) and no wider, since with misses (DR 0.6) a wider
+  // gate lets markers latch onto their neighbours' detections (35 px was
+  // worse). A missing view costs rho(gate), the same as the farthest gated
+  // match, so the cost is continuous at the gate (a lower penalty tracked
+  // worse). The epipolar term gave no gain and is off.
   double gate_px = 25.0;          // > 0
-  double kernel_scale_px = 4.0;   // > 0
+  double kernel_scale_px = 5.0;   // > 0
   double miss_penalty_px2 = -1;   // < 0: rho(gate_px); else >= 0
   double epipolar_weight = 0.0;   // >= 0
 

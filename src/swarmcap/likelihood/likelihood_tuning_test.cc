@@ -7,7 +7,9 @@
 // Environment: SWARMCAP_TUNING_MOTIONS (comma separated, default
 // builtin:walk,builtin:wave,cmu_s16_walk_t11.bvh; shared clip names are
 // looked up in ../shared/data/mocap), SWARMCAP_TUNING_FRAMES (default 30),
-// SWARMCAP_TUNING_SEEDS (default 3).
+// SWARMCAP_TUNING_SEEDS (default 3), SWARMCAP_TUNING_GRID (settings
+// GATE:SCALE[:EPIPOLAR_WEIGHT[:MISS_FRACTION]] or "epipolar", comma
+// separated; default the grid of docs/LIKELIHOOD.md).
 //
 // It tracks each take with a small stand-in for the paper's tracker (the
 // annealed PSO of eq. 9-12 over the six stages, 80 particles x 10
@@ -149,12 +151,26 @@ TEST(LikelihoodTuning, DISABLED_GateAndScaleGrid) {
     double gate, scale, epi;
     double miss_fraction = 1.0;  // miss penalty = this * rho(gate)
   };
-  std::vector<Setting> settings = {{"epipolar", 0, 0, 0}};
-  for (double gate : {15.0, 25.0, 35.0}) {
-    for (double scale : {4.0, 6.0, 8.0}) settings.push_back({"robust", gate, scale, 0.0});
+  std::vector<Setting> settings;
+  if (const char* grid = std::getenv("SWARMCAP_TUNING_GRID")) {
+    // GATE:SCALE[:EPIPOLAR_WEIGHT[:MISS_FRACTION]],... or "epipolar"
+    for (const std::string& item : Split(grid)) {
+      if (item == "epipolar") {
+        settings.push_back({"epipolar", 0, 0, 0});
+        continue;
+      }
+      Setting st{"robust", 25, 5, 0};
+      std::sscanf(item.c_str(), "%lf:%lf:%lf:%lf", &st.gate, &st.scale, &st.epi, &st.miss_fraction);
+      settings.push_back(st);
+    }
+  } else {
+    settings.push_back({"epipolar", 0, 0, 0});
+    for (double gate : {15.0, 25.0, 35.0}) {
+      for (double scale : {4.0, 6.0, 8.0}) settings.push_back({"robust", gate, scale, 0.0});
+    }
+    settings.push_back({"robust", 25.0, 6.0, 0.0, 0.6});
+    settings.push_back({"robust", 25.0, 6.0, 0.5});
   }
-  settings.push_back({"robust", 25.0, 6.0, 0.0, 0.6});
-  settings.push_back({"robust", 25.0, 6.0, 0.5});
 
   for (const std::string& motion : motions) {
     for (const Condition& cond : conditions) {

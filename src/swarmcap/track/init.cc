@@ -78,6 +78,33 @@ Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& 
 }
 
 
+// How much the feet point forward: the sum over the feet of the unit
+// ankle -> toe direction dotted with the torso's normal
+// (r_hip - l_hip) x (neck - mid-hip) (the shoulders when a hip is
+// missing). Its sign for the rest pose says which way is forward. Absent
+// markers (NaN) are skipped; 0 when nothing can be said.
+double FeetForward(const Eigen::Matrix3Xd& m) {
+  auto ok = [&](int k) { return m.col(k).allFinite(); };
+  Eigen::Vector3d right, up;
+  if (ok(kLHip) && ok(kRHip) && ok(kNeck)) {
+    right = m.col(kRHip) - m.col(kLHip);
+    up = m.col(kNeck) - 0.5 * (m.col(kLHip) + m.col(kRHip));
+  } else if (ok(kLShoulder) && ok(kRShoulder) && ok(kPelvis)) {
+    right = m.col(kRShoulder) - m.col(kLShoulder);
+    up = 0.5 * (m.col(kLShoulder) + m.col(kRShoulder)) - m.col(kPelvis);
+  } else {
+    return 0.0;
+  }
+  const Eigen::Vector3d normal = right.cross(up).normalized();
+  double sum = 0.0;
+  for (const auto& [ankle, toe] : {std::pair{kLAnkle, kLToe}, std::pair{kRAnkle, kRToe}}) {
+    if (!ok(ankle) || !ok(toe)) continue;
+    const Eigen::Vector3d d = m.col(toe) - m.col(ankle);
+    if (d.norm() > 0.0) sum += d.normalized().dot(normal);
+  }
+  return sum;
+}
+
 // Rigid transform (R, t) minimising sum |R src_k + t - dst_k|^2 (Kabsch).
 void Kabsch(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, Eigen::Matrix3d* r, Eigen::Vector3d* t) {
   const Eigen::Vector3d cs = src.rowwise().mean(), cd = dst.rowwise().mean();
@@ -101,9 +128,15 @@ constexpr Chain kChains[5] = {{4, {kLShoulder, kLElbow, kLWrist, kLHand}},
                               {4, {kRHip, kRKnee, kRAnkle, kRToe}},
                               {2, {kNeck, kHeadTop}}};
 
+// How far (in tolerances) from its rigid-torso prediction a chain's
+// unlabelled anchor may be.
+constexpr double kAnchorRadiusTolerances = 5.0;
+
 struct ChainCandidate {
   double score = 0.0;
-  int points[3] = {-1, -1, -1};  // the points of markers[1..], -1 = missing
+  // The points of markers[0..]: -1 missing; points[0] is -2 when the torso
+  // labelled the anchor.
+  int points[4] = {-2, -1, -1, -1};
 };
 
 }  // namespace
@@ -146,9 +179,11 @@ std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::M
         Kabsch(tmpl.leftCols(3), dst, &r, &tr);
         int found = 3;
         for (int m = 3; m < 6; ++m) {
+          // The spine bends: the pelvis and shoulders are looked for farther
+          // from where the rigid torso puts them.
           const Eigen::Vector3d p = r * tmpl.col(m) + tr;
           int best = -1;
-          double bd = tol;
+          double bd = 2.5 * tol;
           for (int q = 0; q < n; ++q) {
             if (q == i || q == j || q == k || (m > 3 && (q == t.label[3] || q == t.label[4]))) continue;
             const double d = (points.col(q) - p).norm();
@@ -223,19 +258,35 @@ std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::M
               const double err = carried_len > 0 ? std::max(0.0, (points.col(q) - from).norm() - l) : e;
               if (err > tol) continue;
               bool dup = false;
-              for (int s2 = 1; s2 < step; ++s2) dup = dup || cur.points[s2 - 1] == q;
+              for (int s2 = 0; s2 < step; ++s2) dup = dup || cur.points[s2] == q;
               if (dup) continue;
               any = true;
-              cur.points[step - 1] = q;
+              cur.points[step] = q;
               extend(step + 1, points.col(q), 0.0, score + err);
             }
-            cur.points[step - 1] = -1;
+            cur.points[step] = -1;
             // The marker may be missing (not triangulated).
             extend(step + 1, from, l, score + tol);
             (void)any;
           };
       cur = ChainCandidate();
-      extend(1, anchor_pos(ch.markers[0]), 0.0, 0.0);
+      const Eigen::Vector3d anchor = anchor_pos(ch.markers[0]);
+      bool labelled_anchor = false;
+      for (int m = 0; m < 6; ++m) labelled_anchor |= kTorsoMarkers[m] == ch.markers[0] && t.label[m] >= 0;
+      if (labelled_anchor) {
+        extend(1, anchor, 0.0, 0.0);
+      } else {
+        // The torso did not find the anchor (a shoulder moved by its
+        // clavicle): any free point near where the rigid torso puts it.
+        for (int q = 0; q < n; ++q) {
+          const double d = (points.col(q) - anchor).norm();
+          if (used[q] || d > kAnchorRadiusTolerances * tol) continue;
+          cur.points[0] = q;
+          extend(1, points.col(q), 0.0, 0.5 * d);
+        }
+        cur.points[0] = -1;
+        extend(1, anchor, 0.0, tol);
+      }
       std::stable_sort(list.begin(), list.end(),
                        [](const ChainCandidate& a, const ChainCandidate& b) { return a.score < b.score; });
       if (list.size() > 12) list.resize(12);
@@ -253,17 +304,17 @@ std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::M
       for (int k = 0; k < static_cast<int>(cands[c].size()); ++k) {
         const ChainCandidate& cc = cands[c][k];
         bool clash = false;
-        for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+        for (int s2 = 0; s2 < kChains[c].length; ++s2) {
           const int q = cc.points[s2];
           if (q >= 0 && used[q]) clash = true;
         }
         if (clash) continue;
-        for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+        for (int s2 = 0; s2 < kChains[c].length; ++s2) {
           if (cc.points[s2] >= 0) used[cc.points[s2]] = true;
         }
         pick[c] = k;
         combine(c + 1, total + cc.score);
-        for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
+        for (int s2 = 0; s2 < kChains[c].length; ++s2) {
           if (cc.points[s2] >= 0) used[cc.points[s2]] = false;
         }
       }
@@ -276,8 +327,8 @@ std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::M
     }
     for (int c = 0; c < 5; ++c) {
       const ChainCandidate& cc = cands[c][best_pick[c]];
-      for (int s2 = 0; s2 < kChains[c].length - 1; ++s2) {
-        if (cc.points[s2] >= 0) target.col(kChains[c].markers[s2 + 1]) = points.col(cc.points[s2]);
+      for (int s2 = 0; s2 < kChains[c].length; ++s2) {
+        if (cc.points[s2] >= 0) target.col(kChains[c].markers[s2]) = points.col(cc.points[s2]);
       }
     }
     out.push_back(target);
@@ -530,16 +581,31 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
     const std::vector<Eigen::Matrix3Xd> labelled = LabelPoints(model, pts, ao.label_tolerance_m, ao.label_candidates);
     out.labellings = static_cast<int>(labelled.size());
     MarkerFitOptions fo;
+    Tracker free_search(model, tracker.rig(), tracker.fps(), wide);
+    free_search.SetFrame(detections, frame);
+    if (ao.point_prior_weight > 0.0) free_search.SetPointPrior(pts, ao.point_prior_scale_m, ao.point_prior_weight);
+    // A torso facing the wrong way (left and right swapped) fits the points
+    // nearly as well; its feet then point backwards. Labellings whose feet
+    // point forward are preferred.
+    const double rest_sign = FeetForward(data.markers) >= 0.0 ? 1.0 : -1.0;  // data: the rest pose
+    std::vector<bool> forward(labelled.size());
+    bool any_forward = false;
+    for (size_t h = 0; h < labelled.size(); ++h) {
+      forward[h] = rest_sign * FeetForward(labelled[h]) > 0.0;
+      any_forward = any_forward || forward[h];
+    }
+    bool have = false;
     for (size_t h = 0; h < labelled.size(); ++h) {
       Eigen::VectorXd q = InitialPoseFromMarkers(model, labelled[h]);
       FitPoseToMarkers(model, labelled[h], fo, &q, &data);
-      limited.ClampToLimits(&q);
-      const SweepResult s = search.Sweep(q, 1.0, kInitStreamBase + (uint64_t{1} << 29) + h);
+      const SweepResult s = free_search.Sweep(q, 1.0, kInitStreamBase + (uint64_t{1} << 29) + h);
       out.evaluations += s.evaluations + 1;
-      const double cost = search.Cost(s.q);
+      const double cost = free_search.Cost(s.q);
       out.hypothesis_yaw_rad.push_back(s.q[3]);
       out.hypothesis_cost.push_back(cost);
-      if (h == 0 || cost < best_cost) {
+      if (any_forward && !forward[h]) continue;
+      if (!have || cost < best_cost) {
+        have = true;
         best_cost = cost;
         best_q = s.q;
         out.best_hypothesis = static_cast<int>(h);

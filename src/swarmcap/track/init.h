@@ -87,7 +87,7 @@ struct AutoInitOptions {
   // start from the fits of the label_candidates best labellings; the
   // heading search below runs only when no labelling is found.
   bool label_points = true;
-  double label_tolerance_m = 0.04;  // > 0
+  double label_tolerance_m = 0.03;  // > 0 (2.5 x for the pelvis and shoulders: the spine bends)
   int label_candidates = 6;         // >= 1
   int yaw_hypotheses = 8;          // headings 360 / N degrees apart; >= 1
   int rounds = 4;                  // sweeps per hypothesis; >= 1

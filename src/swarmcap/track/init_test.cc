@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "swarmcap/body/kinematics.h"
 #include "swarmcap/eval/metrics.h"
+#include "swarmcap/geometry/rotation.h"
 #include "swarmcap/synth/synthesize.h"
 #include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/track/tracker.h"
@@ -54,6 +56,32 @@ TEST(TriangulateDetections, NoDetectionsNoPoints) {
   EXPECT_TRUE(TriangulateDetections(take.rig, take.detections, 0).empty());
 }
 
+TEST(LabelPoints, LabelsACleanFrameExactlyAmongItsCandidates) {
+  for (const char* motion : {"builtin:walk", "builtin:jump", "builtin:wave"}) {
+    const Take take = MakeTake(motion, 0.1);
+    const BodyModel model = BuildTakeBodyModel(take);
+    // The truth markers, shuffled: the labelling must not depend on order.
+    const Eigen::Matrix3Xd& truth = take.truth->positions[0];
+    Eigen::Matrix3Xd pts(3, kNumMarkers);
+    for (int m = 0; m < kNumMarkers; ++m) pts.col(m) = truth.col((m * 7 + 3) % kNumMarkers);
+    const std::vector<Eigen::Matrix3Xd> labelled = LabelPoints(model, pts, 0.03, 6);
+    ASSERT_FALSE(labelled.empty()) << motion;
+    bool exact = false;
+    for (const Eigen::Matrix3Xd& l : labelled) {
+      ASSERT_EQ(l.cols(), kNumMarkers);
+      exact = exact || (l.allFinite() && (l - truth).cwiseAbs().maxCoeff() < 1e-12);
+    }
+    EXPECT_TRUE(exact) << motion;
+  }
+}
+
+TEST(LabelPoints, TooFewPointsGiveNothing) {
+  const Take take = MakeTake("builtin:walk", 0.1);
+  const BodyModel model = BuildTakeBodyModel(take);
+  EXPECT_TRUE(LabelPoints(model, Eigen::Matrix3Xd(3, 2), 0.03, 6).empty());
+  EXPECT_TRUE(LabelPoints(model, take.truth->positions[0], 0.03, 0).empty());
+}
+
 TEST(InitializeFromTruth, IsTheOracleFitOfFrameZero) {
   const Take take = MakeTake("builtin:wave", 0.1);
   const BodyModel model = BuildTakeBodyModel(take);
@@ -67,8 +95,25 @@ TEST(InitializeFromTruth, IsTheOracleFitOfFrameZero) {
   EXPECT_THROW(InitializeFromTruth(no_truth, model), InputError);
 }
 
-// Disabled: fails on a fresh clone (work in progress of issue 4, the auto init).
-TEST(InitializeAuto, DISABLED_FindsTheSubjectWithoutGroundTruth) {
+TEST(InitializeAuto, WithoutALabellingTheHeadingSearchRuns) {
+  const Take take = MakeTake("builtin:walk", 0.1);
+  const BodyModel model = BuildTakeBodyModel(take);
+  TrackerOptions o;
+  o.init = "auto";
+  o.auto_init.label_points = false;
+  o.auto_init.yaw_hypotheses = 2;
+  o.auto_init.rounds = 1;
+  o.auto_init.final_rounds = 0;
+  Tracker tracker(model, take.rig, take.info.fps, o);
+  const InitResult r = InitializeAuto(tracker, take.detections, 0);
+  EXPECT_EQ(r.labellings, 0);
+  ASSERT_EQ(r.hypothesis_cost.size(), 2u);
+  EXPECT_NEAR(r.hypothesis_yaw_rad[1], kPi, 1e-12);
+  EXPECT_GT(r.evaluations, 2 * 4300);
+  EXPECT_TRUE(r.q.allFinite());
+}
+
+TEST(InitializeAuto, FindsTheSubjectWithoutGroundTruth) {
   const Take take = MakeTake("builtin:walk", 0.3);
   const BodyModel model = BuildTakeBodyModel(take);
   TrackerOptions o;
@@ -77,11 +122,16 @@ TEST(InitializeAuto, DISABLED_FindsTheSubjectWithoutGroundTruth) {
   const InitResult r = InitializeAuto(tracker, take.detections, 0);
   EXPECT_EQ(r.mode, "auto");
   EXPECT_EQ(r.triangulated_points, kNumMarkers);
-  EXPECT_EQ(static_cast<int>(r.hypothesis_cost.size()), o.auto_init.yaw_hypotheses);
+  EXPECT_GE(r.labellings, 1);
+  EXPECT_EQ(static_cast<int>(r.hypothesis_cost.size()), r.labellings);
   EXPECT_GE(r.best_hypothesis, 0);
   EXPECT_GT(r.evaluations, 0);
   // The root guess is near the true pelvis.
   EXPECT_LT((r.root_guess - take.truth->positions[0].col(kPelvis)).norm(), 0.15);
+  // The labelled fit is the truth pose.
+  BodyData data(model);
+  ForwardKinematics(model, r.q, &data);
+  EXPECT_LT((data.markers - take.truth->positions[0]).colwise().norm().maxCoeff(), 0.01);
   // And the whole take tracks from it.
   const TrackResult t = TrackTake(take, model, o);
   const EvalResult e = Evaluate(*take.truth, t.markers);

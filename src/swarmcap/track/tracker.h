@@ -10,14 +10,20 @@
 // Motion model. P0 = diag(sigma^2) with sigma = sigma_angle_rad (0.1 rad,
 // the paper's II.B) for every rotation and sigma_translation_m for the root
 // translation. The paper leaves the translation sigma unstated; we use
-// 0.05 m at 25 fps: the root of the shared walk clips moves 0.05-0.06 m per
-// frame at 25 fps and the runs up to 0.15 m, and an annealed swarm of 10
-// iterations reaches about 3 sigma from its centre (the random part of the
-// velocity is drawn every iteration with variance a_n P0, sum a_n = 6.4 for
-// 10 iterations). At low frame rates the paper doubles P0 (IV.C, 12 fps):
-// with p0_scale = 0 (automatic) P0 is multiplied by 2 when fps <= 12.5 and
-// by 1 otherwise; "doubled" is read literally as the covariance matrix, so
-// every sigma grows by sqrt(2). A p0_scale > 0 replaces the rule.
+// 0.05 m at 25 fps: the pelvis of the shared walk clips moves 0.045-0.06 m
+// per frame at 25 fps and that of the runs up to 0.18 m, and an annealed
+// swarm of 10 iterations reaches about 3 sigma from its centre (the random
+// part of the velocity is drawn every iteration with variance a_n P0, sum
+// a_n = 6.4 for 10 iterations). Precision: since a_n >= 0.2, the random
+// step never falls below 0.45 sigma, and a stage's best of 800 samples in
+// its 9-15 dimensions lands about 1 cm from the optimum (one frame of the
+// base configuration started exactly at the truth of a clean take ends
+// 13 mm away on average; halving sigma halves that). That, not the
+// likelihood, is the floor of this tracker's error on clean data.
+// At low frame rates the paper doubles P0 (IV.C, 12 fps): with p0_scale = 0
+// (automatic) P0 is multiplied by 2 when fps <= 12.5 and by 1 otherwise;
+// "doubled" is read literally as the covariance matrix, so every sigma
+// grows by sqrt(2). A p0_scale > 0 replaces the rule.
 //
 // Randomness and threads. Stage s of frame f draws from the stream
 // DeriveSeed(seed, {f, s}) (util/random.h); the optimizer derives its own
