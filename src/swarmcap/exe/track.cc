@@ -19,7 +19,7 @@ void AddTrackCommand(CLI::App& app) {
     std::string take, out, mapping;
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
-    bool init_no_limits = false;
+    bool init_no_limits = false, no_refine = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false;
   };
   auto a = std::make_shared<Args>();
@@ -64,6 +64,14 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--epipolar-weight", o.likelihood.epipolar_weight, "robust: weight of the epipolar term")
       ->capture_default_str();
+  cmd->add_flag("--no-refine", a->no_refine,
+                "no gradient refinement after the six stages (the paper's tracker)");
+  cmd->add_option("--refine-iterations", o.refine_options.max_iterations, "refinement: LM iterations")
+      ->capture_default_str();
+  cmd->add_option("--refine-gate-px", o.refine_options.gate_px, "refinement: association radius (px)")
+      ->capture_default_str();
+  cmd->add_option("--refine-kernel-px", o.refine_options.huber_px, "refinement: Cauchy kernel scale (px)")
+      ->capture_default_str();
   cmd->add_option("--point-prior", o.point_prior_weight,
                   "weight of a term asking every frame's triangulated points to be explained (0: off, the paper)")
       ->capture_default_str();
@@ -95,6 +103,7 @@ void AddTrackCommand(CLI::App& app) {
       throw UsageError("--particles and --iterations must be >= 1");
     }
     opt.refine_root = !a->no_root_refine;
+    opt.refine = !a->no_refine;
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
     std::string error;

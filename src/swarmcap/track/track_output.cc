@@ -129,12 +129,21 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
                        {"include_center", options.include_center},
                        {"point_prior_weight", options.point_prior_weight},
                        {"point_prior_scale_m", options.point_prior_scale_m}};
+  j["refine"] = {{"enabled", options.refine},
+                 {"max_iterations", options.refine_options.max_iterations},
+                 {"gate_px", options.refine_options.gate_px},
+                 {"kernel_px", options.refine_options.huber_px},
+                 {"prior_weight", options.refine_options.prior_weight}};
   j["init"] = result.init.ToJson();
   const int n = static_cast<int>(result.frames.size());
   j["frames"] = n;
   std::vector<double> ms, evals, fitness;
   std::array<std::vector<double>, kNumPartitions> stage_ms;
+  std::vector<double> refine_ms;
+  int refined = 0;
   for (const FrameEstimate& f : result.frames) {
+    refine_ms.push_back(f.refine_ms);
+    refined += f.refined ? 1 : 0;
     ms.push_back(f.ms);
     evals.push_back(static_cast<double>(f.evaluations));
     fitness.push_back(f.fitness);
@@ -157,6 +166,8 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
     sm[kStageNames[s]] = {{"median", Percentile(stage_ms[s], 50)}, {"mean", n ? sum / n : 0.0}};
   }
   j["stage_ms"] = sm;
+  j["refine"]["ms"] = {{"median", Percentile(refine_ms, 50)}};
+  j["refine"]["frames_kept"] = refined;
   j["fitness"] = {{"median", Percentile(fitness, 50)}, {"max", n ? *std::max_element(fitness.begin(), fitness.end()) : 0.0}};
   j["eval"] = eval ? EvalResultToJson(*eval) : nlohmann::json();
   return j;

@@ -51,6 +51,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(point_prior_scale_m > 0.0) || !std::isfinite(point_prior_scale_m)) {
     return fail("point_prior_scale_m must be > 0");
   }
+  if (refine && !refine_options.IsValid(&sub)) return fail(sub);
   if (threads < 1) return fail("threads must be >= 1");
   if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
@@ -156,6 +157,7 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
       }
     }
   }
+  refine_data_ = std::make_unique<BodyData>(model_);
   for (int t = 0; t < options.threads; ++t) {
     evaluators_.push_back(std::make_unique<StageEvaluator>(model_, *likelihood_, obs_));
   }
@@ -221,6 +223,20 @@ SweepResult Tracker::Sweep(const Eigen::VectorXd& start, double sigma_scale, uin
   return out;
 }
 
+bool Tracker::Refine(Eigen::VectorXd* q, double* cost) {
+  SWARMCAP_CHECK(q->size() == kNumBodyParams);
+  Eigen::VectorXd refined = *q;
+  RefinePose(model_, obs_, options_.refine_options, &refined, refine_data_.get());
+  const JointLimits& limits = model_.limits();
+  if (!limits.IsUnbounded()) refined = refined.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  if (!refined.allFinite()) return false;
+  const double c = Cost(refined);
+  if (!(c <= *cost)) return false;
+  *q = std::move(refined);
+  *cost = c;
+  return true;
+}
+
 FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous) {
   const auto t0 = std::chrono::steady_clock::now();
   SetFrame(detections, frame);
@@ -231,6 +247,12 @@ FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const
   est.fitness = r.cost;
   est.evaluations = r.evaluations;
   est.stage_ms = r.stage_ms;
+  if (options_.refine) {
+    const auto t1 = std::chrono::steady_clock::now();
+    est.refined = Refine(&est.q, &est.fitness);
+    ++est.evaluations;  // the refined pose's cost
+    est.refine_ms = MsSince(t1);
+  }
   est.ms = MsSince(t0);
   return est;
 }

@@ -50,6 +50,7 @@
 #include "swarmcap/optim/optimizer.h"
 #include "swarmcap/track/init.h"
 #include "swarmcap/track/presets.h"
+#include "swarmcap/track/refine.h"
 
 namespace swarmcap {
 
@@ -86,6 +87,17 @@ struct TrackerOptions {
   double point_prior_weight = 0.0;    // >= 0
   double point_prior_scale_m = 0.02;  // > 0
 
+  // Not in the paper (its section V names it as future work): after the
+  // six stages, a gradient refinement (refine.h: Levenberg-Marquardt on
+  // Cauchy-weighted reprojection residuals) polishes the swarm's result,
+  // whose precision is limited by the annealed noise floor described
+  // above. The refined pose is clamped into the joint limits and kept only
+  // when the tracker's own cost (likelihood + point prior) does not get
+  // worse, so it never trades the likelihood for the reprojection error.
+  // false: the paper's tracker.
+  bool refine = true;
+  RefineOptions refine_options;
+
   int threads = 1;     // >= 1
   uint64_t seed = 1;
   std::string init = "truth";  // "truth" | "auto" (init.h)
@@ -106,6 +118,8 @@ struct FrameEstimate {
   long evaluations = 0;       // likelihood evaluations spent on the frame
   double ms = 0.0;            // wall time of the frame
   std::array<double, kNumPartitions> stage_ms{};
+  double refine_ms = 0.0;     // wall time of the refinement (0 when off)
+  bool refined = false;       // the refinement was kept
 };
 
 // One pass of the six stages.
@@ -139,7 +153,12 @@ class Tracker {
   // replaces *q by the result; returns its cost and adds the evaluations
   // spent to *evaluations (when given).
   double SearchStage(int stage, double sigma_scale, uint64_t stream, Eigen::VectorXd* q, long* evaluations);
-  // SetFrame + Sweep(previous, 1, frame), timed: the tracker's step.
+  // Refines *q on the current frame (TrackerOptions::refine); returns
+  // true and replaces *q (and *cost, its cost) when the refined pose costs
+  // no more than *cost.
+  bool Refine(Eigen::VectorXd* q, double* cost);
+  // SetFrame + Sweep(previous, 1, frame) + Refine when enabled, timed: the
+  // tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
 
   // An extra cost term for the automatic initialisation (init.h): every
@@ -185,6 +204,7 @@ class Tracker {
   std::unique_ptr<Optimizer> optimizer_;
   FrameObservations obs_;
   std::vector<std::unique_ptr<StageEvaluator>> evaluators_;  // one per thread
+  std::unique_ptr<BodyData> refine_data_;
   Eigen::Matrix3Xd prior_points_;
   double prior_inv_scale2_ = 0.0;
   double prior_weight_ = 0.0;

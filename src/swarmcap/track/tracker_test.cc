@@ -169,30 +169,55 @@ TEST(Tracker, StagesSearchThePartitionsWithTheRootRefinedAtATenthOfSigma) {
   EXPECT_DOUBLE_EQ(plain.sigma()[0], 0.05 * std::sqrt(2.0));
 }
 
-// The issue asks for < 1 mm here. The paper's annealed PSO cannot get
-// there: its random step never falls below sqrt(0.2) sigma (a_n >= 0.2), so
-// one frame of the base configuration started exactly at the truth lands
-// about 13 mm away (10 mm with 80 x 50, 5 mm with sigma halved). The next
-// test shows that the likelihood is not the limit: its optimum is the truth.
+// A take whose truth the model represents exactly is tracked to < 1 mm:
+// the swarm finds the basin, the gradient refinement its bottom.
 TEST(Tracker, TracksAModelTruthTakeFromTheTruth) {
   const auto fx = MakeFixture("builtin:walk", 1.0);
   TrackerOptions o;
+  ASSERT_TRUE(o.refine);
   const TrackResult r = TrackTake(fx->take, *fx->model, o);
   ASSERT_EQ(r.poses.size(), fx->take.detections.num_frames());
   ASSERT_EQ(r.frames.size(), static_cast<size_t>(r.poses.size()));
   const EvalResult e = Evaluate(*fx->take.truth, r.markers);
-  EXPECT_LT(e.mean_mm, 20.0);
-  EXPECT_LT(MaxFrameErrorMm(e), 30.0);
+  EXPECT_LT(e.mean_mm, 1.0);
+  EXPECT_LT(MaxFrameErrorMm(e), 1.0);
   EXPECT_EQ(e.mmta_pct, 100.0);
   EXPECT_EQ(r.init.mode, "truth");
   EXPECT_LT(r.init.fit_rms_mm, 0.01);
   // Frame 0 starts at the truth, which particle 0 keeps.
   EXPECT_LT(e.per_frame[0].mean_mm, 0.01);
+  int refined = 0;
   for (const FrameEstimate& f : r.frames) {
-    EXPECT_EQ(f.evaluations, 5 * 800 + 300) << "frame " << f.frame;
+    EXPECT_EQ(f.evaluations, 5 * 800 + 300 + 1) << "frame " << f.frame;  // + the refined pose's cost
     EXPECT_GE(f.fitness, 0.0);
     EXPECT_GT(f.ms, 0.0);
+    EXPECT_GE(f.ms, f.refine_ms);
     EXPECT_EQ(f.q.size(), kNumBodyParams);
+    refined += f.refined ? 1 : 0;
+  }
+  EXPECT_GT(refined, r.poses.size() / 2);
+}
+
+// The paper's tracker (no refinement) cannot get below 1 mm: the random
+// step of its annealed PSO never falls below sqrt(0.2) sigma (a_n >= 0.2),
+// so one frame of the base configuration started exactly at the truth
+// lands about 13 mm away (10 mm with 80 x 50, 5 mm with sigma halved). The
+// next test shows that the likelihood is not the limit: its optimum is the
+// truth.
+TEST(Tracker, WithoutRefinementThePapersTrackerStaysWithinTwoCentimetres) {
+  const auto fx = MakeFixture("builtin:walk", 1.0);
+  TrackerOptions o;
+  o.refine = false;
+  const TrackResult r = TrackTake(fx->take, *fx->model, o);
+  const EvalResult e = Evaluate(*fx->take.truth, r.markers);
+  EXPECT_LT(e.mean_mm, 20.0);
+  EXPECT_GT(e.mean_mm, 1.0);
+  EXPECT_LT(MaxFrameErrorMm(e), 30.0);
+  EXPECT_EQ(e.mmta_pct, 100.0);
+  for (const FrameEstimate& f : r.frames) {
+    EXPECT_EQ(f.evaluations, 5 * 800 + 300) << "frame " << f.frame;
+    EXPECT_EQ(f.refine_ms, 0.0);
+    EXPECT_FALSE(f.refined);
   }
 }
 
@@ -200,6 +225,7 @@ TEST(Tracker, TheResidualErrorIsTheOptimizersNotTheLikelihoods) {
   const auto fx = MakeFixture("builtin:walk", 0.3);
   const OracleFitResult truth = FitTakeToTruth(fx->take, *fx->model);
   TrackerOptions o;
+  o.refine = false;  // the swarm's own result
   const TrackResult r = TrackTake(fx->take, *fx->model, o);
   Tracker t(*fx->model, fx->take.rig, 25.0, o);
   for (int f = 1; f < r.poses.size(); ++f) {
@@ -271,7 +297,7 @@ TEST(Tracker, TheEpipolarLikelihoodAndClassicPsoRun) {
   for (const FrameEstimate& f : r.frames) {
     EXPECT_TRUE(f.q.allFinite());
     EXPECT_TRUE(std::isfinite(f.fitness));
-    EXPECT_EQ(f.evaluations, 4300);
+    EXPECT_EQ(f.evaluations, 4301);
   }
 }
 
@@ -279,6 +305,7 @@ TEST(Tracker, ThePointPriorAddsToTheCostButNotAtTheTruth) {
   const auto fx = MakeFixture("builtin:walk", 0.3);
   TrackerOptions o;
   o.point_prior_weight = 1.0;
+  o.refine = false;  // the estimate stays off the truth, where the prior is > 0
   const TrackResult r = TrackTake(fx->take, *fx->model, o);
   const EvalResult e = Evaluate(*fx->take.truth, r.markers);
   EXPECT_LT(e.mean_mm, 20.0);
