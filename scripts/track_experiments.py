@@ -71,8 +71,8 @@ def one_clip(args, clip, tmp):
     res = {"clip": clip, "action": clip_action(clip), "frames": floor["frames"], "floor": floor["mean_mm"]}
     for lik in ("robust", "epipolar"):
         res[lik] = [track(args, take, base + ".%s.%d" % (lik, s), lik, s, "truth")
-                    for s in range(1, args.seeds + 1)]
-    res["auto"] = track(args, take, base + ".auto", "robust", 1, "auto")
+                    for s in range(1, args.seeds + 1)] if lik in args.likelihoods else []
+    res["auto"] = track(args, take, base + ".auto", "robust", 1, "auto") if not args.no_auto else None
     return res
 
 
@@ -87,6 +87,8 @@ def rng(runs, key):
 
 
 def cells(runs):
+    if not runs:
+        return ["-"] * 4
     lo, hi = rng(runs, "mu")
     mu = "%.1f" % med(runs, "mu") if len(runs) == 1 else "%.1f (%.1f-%.1f)" % (med(runs, "mu"), lo, hi)
     lo, hi = rng(runs, "mmta")
@@ -103,16 +105,20 @@ def main():
     ap.add_argument("--quick", action="store_true", help="first 25 frames of every clip, 2 seeds")
     ap.add_argument("--frames", help="synth --frames A:B (frames at 25 fps)")
     ap.add_argument("--jobs", type=int, default=1, help="clips processed at once (default 1)")
-    ap.add_argument("--clips", help="only the clips whose name contains this")
+    ap.add_argument("--clips", help="only the clips whose name contains one of these (comma-separated)")
     ap.add_argument("--track-args", default="", help="extra arguments for every `swarmcap track`")
     ap.add_argument("--out", help="also write the table to this file")
+    ap.add_argument("--likelihoods", default="robust,epipolar", help="comma-separated (default both)")
+    ap.add_argument("--no-auto", action="store_true", help="skip the --init auto runs")
     args = ap.parse_args()
+    args.likelihoods = args.likelihoods.split(",")
+    args.clips = args.clips.split(",") if args.clips else None
     if args.quick:
         args.frames = args.frames or "0:25"
         args.seeds = min(args.seeds, 2)
     clips = sorted(f for f in os.listdir(args.mocap) if f.endswith((".bvh", ".amc")))
     if args.clips:
-        clips = [c for c in clips if args.clips in c]
+        clips = [c for c in clips if any(t in c for t in args.clips)]
     t0 = time.time()
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -140,9 +146,10 @@ def main():
             lines.append("| %s | %s | failed |" % (c, clip_action(c)))
             continue
         r = rows[c]
+        auto = ["%.1f" % r["auto"]["mmta"], "%.1f" % r["auto"]["mu"]] if r["auto"] else ["-", "-"]
+        timed = r["robust"] or r["epipolar"]
         cols = [c, r["action"], str(r["frames"]), "%.1f" % r["floor"]] + cells(r["robust"]) + \
-            cells(r["epipolar"]) + ["%.1f" % r["auto"]["mmta"], "%.1f" % r["auto"]["mu"],
-                                    "%.1f" % med(r["robust"], "ms")]
+            cells(r["epipolar"]) + auto + ["%.1f" % med(timed, "ms")]
         lines.append("| " + " | ".join(cols) + " |")
     text = "\n".join(lines) + "\n"
     sys.stdout.write(text)

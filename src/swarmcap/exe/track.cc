@@ -19,7 +19,7 @@ void AddTrackCommand(CLI::App& app) {
     std::string take, out, mapping;
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
-    bool init_no_limits = false, no_refine = false;
+    bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false;
   };
   auto a = std::make_shared<Args>();
@@ -54,6 +54,12 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--p0-scale", o.p0_scale, "factor on P0 (0: automatic, doubled when fps <= 12.5)")
       ->capture_default_str();
+  cmd->add_option("--prediction", o.prediction,
+                  "centre of each frame's search: zero-velocity (the paper) or constant-velocity")
+      ->check(CLI::IsMember({"zero-velocity", "constant-velocity"}))
+      ->capture_default_str();
+  cmd->add_option("--velocity-factor", o.velocity_factor, "constant-velocity: fraction of the last velocity")
+      ->capture_default_str();
   cmd->add_flag("--no-root-refine", a->no_root_refine, "do not search the root again in stages 2-6");
   cmd->add_option("--root-refine-factor", o.root_refine_factor, "sigma factor of that root search")
       ->capture_default_str();
@@ -64,6 +70,9 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--epipolar-weight", o.likelihood.epipolar_weight, "robust: weight of the epipolar term")
       ->capture_default_str();
+  cmd->add_flag("--paper", a->paper,
+                "the paper's tracker: zero-velocity, every particle sampled, no point prior, no refinement "
+                "(overrides --prediction, --sample-center, --point-prior and --no-refine)");
   cmd->add_flag("--no-refine", a->no_refine,
                 "no gradient refinement after the six stages (the paper's tracker)");
   cmd->add_option("--refine-iterations", o.refine_options.max_iterations, "refinement: LM iterations")
@@ -106,6 +115,7 @@ void AddTrackCommand(CLI::App& app) {
     opt.refine = !a->no_refine;
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
+    if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);
     const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet);

@@ -1,5 +1,8 @@
 #include "swarmcap/optim/baselines.h"
 
+#include <omp.h>
+
+#include <Eigen/Cholesky>
 #include <atomic>
 #include <climits>
 #include <cmath>
@@ -7,9 +10,6 @@
 #include <limits>
 #include <mutex>
 #include <vector>
-
-#include <Eigen/Cholesky>
-#include <omp.h>
 
 #include "swarmcap/optim/annealing.h"
 #include "swarmcap/optim/apso.h"  // ZigguratNormal
@@ -99,13 +99,15 @@ double MinCost(const std::vector<double>& costs) {
   return m;
 }
 
-// sum_i w_i x_i over the columns, in particle order.
+// sum_i w_i x_i over the columns, in particle order, as
+// x_0 + sum_i w_i (x_i - x_0): a coordinate on which every particle agrees
+// (sigma = 0) comes out exactly, whatever the rounding of sum_i w_i.
 Eigen::VectorXd WeightedMean(const Eigen::MatrixXd& x, const std::vector<double>& w) {
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(x.rows());
-  for (Eigen::Index i = 0; i < x.cols(); ++i) {
-    if (w[i] != 0.0) mean += w[i] * x.col(i);
+  for (Eigen::Index i = 1; i < x.cols(); ++i) {
+    if (w[i] != 0.0) mean += w[i] * (x.col(i) - x.col(0));
   }
-  return mean;
+  return mean + x.col(0);
 }
 
 // Systematic resampling of the columns of x into *out with the stream of
@@ -132,8 +134,8 @@ OptimizerSummary Finish(Objective& objective, const SearchSpace& space, const Ei
   return summary;
 }
 
-bool KeptSetFits(const std::vector<int>& state_params, Eigen::Index state_dim, const Eigen::MatrixXd& particles,
-                 const SearchSpace& space, int n) {
+bool KeptSetFits(const std::vector<int>& state_params, Eigen::Index state_dim,
+                 const Eigen::MatrixXd& particles, const SearchSpace& space, int n) {
   return !state_params.empty() && state_params == space.params && state_dim == space.center.size() &&
          particles.cols() == n && particles.rows() == static_cast<Eigen::Index>(space.params.size());
 }
@@ -280,45 +282,44 @@ OptimizerSummary ParametricAnnealingOptimizer::Minimize(Objective& objective, co
   std::vector<double> costs(n, kInf), w;
   std::vector<Eigen::VectorXd> full(options.threads, space.center);
   std::vector<Eigen::VectorXd> z(options.threads, Eigen::VectorXd(na));
+  std::vector<Eigen::VectorXd> y(options.threads, Eigen::VectorXd(na));
   std::vector<double> best_per_layer(layers, kInf);
   Eigen::VectorXd mu = start;
   Eigen::MatrixXd chol = Eigen::MatrixXd::Identity(na, na);  // of the scaled covariance
   Eigen::MatrixXd cov(na, na);
-  Eigen::VectorXd d(na);
+  Eigen::MatrixXd dev(na, n);
   double best = kInf;
   for (int m = 0; m < layers; ++m) {
     FillAndEvaluate(objective, space, options.threads, &x, &costs, &full, [&](int i, int thread, double* xi) {
       Rng rng(DeriveSeed(options.seed, {kSample, static_cast<uint64_t>(m), static_cast<uint64_t>(i)}));
       Eigen::VectorXd& zi = z[thread];
+      Eigen::VectorXd& yi = y[thread];
       for (int a = 0; a < na; ++a) zi[a] = ZigguratNormal(rng);
+      yi.noalias() = chol.triangularView<Eigen::Lower>() * zi;
       for (int k = 0; k < dims; ++k) xi[k] = mu[k];  // sigma = 0: stays at the (clamped) center
       for (int a = 0; a < na; ++a) {
-        double y = 0.0;
-        for (int b = 0; b <= a; ++b) y += chol(a, b) * zi[b];
         const int k = active[a];
-        xi[k] = box.Clamp(k, mu[k] + sigma[k] * y);
+        xi[k] = box.Clamp(k, mu[k] + sigma[k] * yi[a]);
       }
     });
     best = std::min(best, MinCost(costs));
     best_per_layer[m] = best;
     const AnnealingExponent e = FindAnnealingExponent(costs, params_.target_survival);
     CostWeights(costs, e.beta, &w);
-    // The weighted Gaussian, in particle order (na^2 N / 2 multiply-adds).
+    // The weighted Gaussian.
     const Eigen::VectorXd new_mu = WeightedMean(x, w);
     double sum_w2 = 0.0;
     for (double wi : w) sum_w2 += wi * wi;
+    // Columns sqrt(w_i) (x_i - mu) / sigma; cov = dev dev^T (a single-threaded
+    // rank update, lower triangle).
     cov.setZero();
     const double denom = 1.0 - sum_w2;
     if (denom > 1e-12) {
       for (int i = 0; i < n; ++i) {
-        if (w[i] == 0.0) continue;
-        for (int a = 0; a < na; ++a) d[a] = (x(active[a], i) - new_mu[active[a]]) / sigma[active[a]];
-        for (int a = 0; a < na; ++a) {
-          const double wa = w[i] * d[a];
-          for (int b = 0; b <= a; ++b) cov(a, b) += wa * d[b];
-        }
+        const double r = std::sqrt(w[i] / denom);
+        for (int a = 0; a < na; ++a) dev(a, i) = r * (x(active[a], i) - new_mu[active[a]]) / sigma[active[a]];
       }
-      cov /= denom;
+      cov.selfadjointView<Eigen::Lower>().rankUpdate(dev);
     }
     for (int a = 0; a < na; ++a) {
       cov(a, a) += params_.ridge;

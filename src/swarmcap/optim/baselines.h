@@ -38,10 +38,9 @@
 // (see Optimizer::Reset()). "pa" keeps nothing and may.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "swarmcap/optim/optimizer.h"
 
@@ -78,9 +77,9 @@ class ParticleFilterOptimizer final : public Optimizer {
 
  private:
   ParticleFilterParams params_;
-  std::vector<int> state_params_;   // space.params of the kept set; empty: none kept
-  Eigen::Index state_dim_ = 0;      // space.center.size() of the kept set
-  Eigen::MatrixXd particles_;       // searched parameters x N, resampled
+  std::vector<int> state_params_;  // space.params of the kept set; empty: none kept
+  Eigen::Index state_dim_ = 0;     // space.center.size() of the kept set
+  Eigen::MatrixXd particles_;      // searched parameters x N, resampled
 };
 
 struct AnnealedParticleFilterParams {

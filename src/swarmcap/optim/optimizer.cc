@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 
 #include "swarmcap/optim/apso.h"
+#include "swarmcap/optim/baselines.h"
 #include "swarmcap/util/error.h"
 
 namespace swarmcap {
@@ -60,7 +61,10 @@ bool OptimizerOptions::IsValid(std::string* error) const {
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name) {
   if (name == "apso") return std::make_unique<AnnealedPsoOptimizer>();
   if (name == "pso") return std::make_unique<ClassicPsoOptimizer>();
-  throw UsageError(fmt::format("unknown optimizer '{}' (expected apso or pso)", name));
+  if (name == "pf") return std::make_unique<ParticleFilterOptimizer>();
+  if (name == "apf") return std::make_unique<AnnealedParticleFilterOptimizer>();
+  if (name == "pa") return std::make_unique<ParametricAnnealingOptimizer>();
+  throw UsageError(fmt::format("unknown optimizer '{}' (expected apso, pso, pf, apf or pa)", name));
 }
 
 }  // namespace swarmcap

@@ -5,7 +5,9 @@
 //
 // Determinism: every random draw comes from a stream derived from
 // (seed, iteration, particle), and particles are evaluated in any order or
-// thread, so a result depends on the seed only, never on the thread count.
+// thread, so a result depends on the seed only (for a stateful optimizer,
+// see Optimizer::Reset(), on the seeds of the calls since its last reset),
+// never on the thread count.
 #pragma once
 
 #include <cstdint>
@@ -56,13 +58,19 @@ struct OptimizerOptions {
 };
 
 // Budget: `iterations` counts the initial evaluation of the swarm as
-// iteration 0, so a run makes exactly particles x iterations evaluations
-// (the paper's 80 x 10 = 800 per stage) and iterations - 1 moves.
+// iteration 0, so a swarm run makes exactly particles x iterations
+// evaluations (the paper's 80 x 10 = 800 per stage) and iterations - 1
+// moves. The filter baselines ("pf", "apf", "pa"; optim/baselines.h) spend
+// the same particles x iterations on their particles and evaluate their
+// output (a weighted mean, no particle) once more: particles x iterations + 1.
 struct OptimizerSummary {
   Eigen::VectorXd best;   // full dimension; parameters not searched equal the center exactly
   double best_cost = 0.0; // Evaluate(best); a NaN cost counts as +infinity
-  long evaluations = 0;   // = particles x iterations
-  std::vector<double> best_cost_per_iteration;  // global best after each iteration; non-increasing
+  long evaluations = 0;   // = particles x iterations (+ 1 for the filters, see above)
+  // The lowest cost evaluated after each iteration (a filter: each layer;
+  // "pf" has one layer); non-increasing. For the swarms its last entry is
+  // best_cost; a filter's best_cost (its mean's) may be higher.
+  std::vector<double> best_cost_per_iteration;
 };
 
 class Optimizer {
@@ -73,6 +81,13 @@ class Optimizer {
   virtual std::string name() const = 0;
   virtual OptimizerSummary Minimize(Objective& objective, const SearchSpace& space,
                                     const OptimizerOptions& options) = 0;
+  // Forgets any state carried from one Minimize() call (frame) to the next;
+  // the tracker calls it at the start of a take. A no-op for the stateless
+  // optimizers. A STATEFUL optimizer ("pf", "apf": they keep their particle
+  // set between calls) must not serve concurrent Minimize() calls, and its
+  // result depends on the calls since the last Reset(), not only on the
+  // seed; a stateless one may serve concurrent calls on distinct objectives.
+  virtual void Reset() {}
 
  protected:
   Optimizer() = default;
@@ -84,7 +99,14 @@ class Optimizer {
 // global best.
 // "pso": classic global-best PSO (inertia 0.7298, c1 = c2 = 1.49618,
 // velocities start at zero), same start, for comparison.
-// See optim/apso.h. Throws UsageError for an unknown name.
+// See optim/apso.h.
+// "pf": sampling-importance-resampling particle filter (zero-velocity
+// motion model N(0, P0), one population of particles x iterations, weights
+// exp(-cost / T)); "apf": Deutscher's annealed particle filter
+// (`iterations` layers of `particles`, survival rate 0.5); "pa": parametric
+// annealing (a Gaussian fitted per layer). The paper's baselines; they
+// return a weighted mean, "pf" and "apf" are stateful (Reset()). See
+// optim/baselines.h. Throws UsageError for an unknown name.
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name);
 
 }  // namespace swarmcap

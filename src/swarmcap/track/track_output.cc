@@ -124,6 +124,8 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   j["motion_model"] = {{"sigma_angle_rad", result.sigma_angle_rad},
                        {"sigma_translation_m", result.sigma_translation_m},
                        {"p0_scale", result.p0_scale},
+                       {"prediction", options.prediction},
+                       {"velocity_factor", options.velocity_factor},
                        {"refine_root", options.refine_root},
                        {"root_refine_factor", options.root_refine_factor},
                        {"include_center", options.include_center},

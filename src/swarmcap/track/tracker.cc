@@ -42,6 +42,10 @@ bool TrackerOptions::IsValid(std::string* error) const {
     return fail("sigma_translation_m must be > 0");
   }
   if (!(p0_scale >= 0.0) || !std::isfinite(p0_scale)) return fail("p0_scale must be >= 0 (0 = automatic)");
+  if (prediction != "zero-velocity" && prediction != "constant-velocity") {
+    return fail("prediction must be zero-velocity or constant-velocity, got '" + prediction + "'");
+  }
+  if (!(velocity_factor >= 0.0 && velocity_factor <= 1.0)) return fail("velocity_factor must be in [0, 1]");
   if (!(root_refine_factor > 0.0 && root_refine_factor <= 1.0)) {
     return fail("root_refine_factor must be in (0, 1]");
   }
@@ -57,6 +61,16 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
   return true;
 }
+
+TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
+  base.prediction = "zero-velocity";
+  base.include_center = false;
+  base.point_prior_weight = 0.0;
+  base.refine = false;
+  return base;
+}
+
+TrackerOptions TrackerOptions::Paper() { return Paper(TrackerOptions()); }
 
 StageBudgets TrackerOptions::Budgets() const {
   const ConfigPreset* preset = FindConfigPreset(config);
@@ -173,6 +187,13 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   }
   SWARMCAP_CHECK(frame >= 0 && frame < detections.num_frames());
   obs_.SetFrame(detections, frame);
+  if (options_.point_prior_weight > 0.0) {
+    const std::vector<TriangulatedPoint> pts =
+        TriangulateDetections(rig_, detections, frame, options_.auto_init.triangulation);
+    Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
+    for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i].position;
+    SetPointPrior(m, options_.point_prior_scale_m, options_.point_prior_weight);
+  }
 }
 
 double Tracker::Cost(const Eigen::VectorXd& q) {
@@ -257,6 +278,16 @@ FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const
   return est;
 }
 
+Eigen::VectorXd PredictCenter(const TrackerOptions& options, const BodyModel& model,
+                              const Eigen::VectorXd& previous, const Eigen::VectorXd& before_previous) {
+  SWARMCAP_CHECK(previous.size() == kNumBodyParams);
+  if (options.prediction != "constant-velocity" || before_previous.size() != kNumBodyParams) return previous;
+  Eigen::VectorXd center = previous + options.velocity_factor * (previous - before_previous);
+  const JointLimits& limits = model.limits();
+  if (!limits.IsUnbounded()) center = center.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  return center;
+}
+
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
                       const TrackProgress& progress) {
   std::string error;
@@ -284,16 +315,12 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   }
   BodyData data(model);
   Eigen::VectorXd previous = out.init.q;
+  Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
   out.frames.reserve(n);
   for (int f = 0; f < n; ++f) {
-    if (options.point_prior_weight > 0.0) {
-      const std::vector<TriangulatedPoint> pts =
-          TriangulateDetections(take.rig, take.detections, f, options.auto_init.triangulation);
-      Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
-      for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i].position;
-      tracker.SetPointPrior(m, options.point_prior_scale_m, options.point_prior_weight);
-    }
-    FrameEstimate est = tracker.TrackFrame(take.detections, f, previous);
+    const Eigen::VectorXd center = PredictCenter(options, model, previous, before_previous);
+    FrameEstimate est = tracker.TrackFrame(take.detections, f, center);
+    if (f >= 1) before_previous = previous;
     previous = est.q;
     ForwardKinematics(model, est.q, &data);
     out.poses.frames.push_back(f);

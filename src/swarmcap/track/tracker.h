@@ -72,6 +72,19 @@ struct TrackerOptions {
   double sigma_translation_m = 0.05;  // motion-model sd of the root translation at 25 fps; > 0
   double p0_scale = 0.0;             // 0: automatic (x2 when fps <= 12.5); > 0: P0 multiplied by this
 
+  // Where each frame's search is centred. "zero-velocity": at the previous
+  // estimate (the paper's eq. 1). "constant-velocity" (not in the paper):
+  // at previous + velocity_factor (previous - the one before), clamped
+  // into the joint limits, from the third frame on; the swarm then only
+  // has to cover the change of velocity, which matters for fast motion
+  // (runs, jumps) whose root moves up to 0.18 m a frame at 25 fps (3.6
+  // motion-model sigmas).
+  // Default: constant velocity at half the last velocity, which measured
+  // better than both the zero-velocity model and the full velocity
+  // (overshoot when a wave or a jump reverses; docs/RESULTS.md).
+  std::string prediction = "constant-velocity";
+  double velocity_factor = 0.5;  // in [0, 1]
+
   bool refine_root = true;           // search the root again in stages 2-6
   double root_refine_factor = 0.1;   // its sigma factor there; (0, 1]
   // Particle 0 of every stage starts at the stage's centre
@@ -84,7 +97,7 @@ struct TrackerOptions {
   // marker, with this weight (0: off, the paper's tracker) and scale. It
   // keeps a limb from settling on another limb's detections (legs crossing
   // in a walk), which the likelihoods alone do not prevent.
-  double point_prior_weight = 0.0;    // >= 0
+  double point_prior_weight = 1.0;    // >= 0
   double point_prior_scale_m = 0.02;  // > 0
 
   // Not in the paper (its section V names it as future work): after the
@@ -102,6 +115,13 @@ struct TrackerOptions {
   uint64_t seed = 1;
   std::string init = "truth";  // "truth" | "auto" (init.h)
   AutoInitOptions auto_init;
+
+  // The paper's tracker: zero-velocity model, every starting particle
+  // sampled, no point prior, no refinement; everything else as `base`.
+  // The defaults above are swarmcap's tracker (the paper's plus those
+  // four).
+  static TrackerOptions Paper(TrackerOptions base);
+  static TrackerOptions Paper();
 
   bool IsValid(std::string* error) const;
   // The preset's budgets with the overrides applied (the options must be valid).
@@ -141,7 +161,9 @@ class Tracker {
   Tracker& operator=(const Tracker&) = delete;
 
   // Prepares frame `frame` of `detections` (its views must match the rig;
-  // InputError otherwise).
+  // InputError otherwise); with options().point_prior_weight > 0 it also
+  // triangulates the frame's detections and sets them as the point prior
+  // (SetPointPrior may replace it afterwards).
   void SetFrame(const Detections& detections, int frame);
   // The cost of q on the current frame (a full evaluation).
   double Cost(const Eigen::VectorXd& q);
@@ -210,6 +232,11 @@ class Tracker {
   double prior_weight_ = 0.0;
   double PointPriorCost(const BodyData& data) const;
 };
+
+// The centre of a frame's search (TrackerOptions::prediction) from the
+// previous estimate and the one before it (empty when there is none).
+Eigen::VectorXd PredictCenter(const TrackerOptions& options, const BodyModel& model,
+                              const Eigen::VectorXd& previous, const Eigen::VectorXd& before_previous);
 
 // The whole take, in memory.
 struct TrackResult {

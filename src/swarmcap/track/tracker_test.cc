@@ -56,7 +56,7 @@ double MaxFrameErrorMm(const EvalResult& e) {
   return m;
 }
 
-TEST(TrackerOptions, DefaultsAreThePapersAndValid) {
+TEST(TrackerOptions, DefaultsAreThePapersPlusOursAndValid) {
   TrackerOptions o;
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
@@ -66,8 +66,59 @@ TEST(TrackerOptions, DefaultsAreThePapersAndValid) {
   EXPECT_EQ(o.root_refine_factor, 0.1);
   EXPECT_TRUE(o.refine_root);
   EXPECT_EQ(o.init, "truth");
+  // Ours, beyond the paper.
+  EXPECT_EQ(o.prediction, "constant-velocity");
+  EXPECT_TRUE(o.include_center);
+  EXPECT_GT(o.point_prior_weight, 0.0);
+  EXPECT_TRUE(o.refine);
   o.algorithm = "pso";
   EXPECT_TRUE(o.IsValid(&error)) << error;
+  // The paper's tracker keeps everything else.
+  o.seed = 9;
+  const TrackerOptions p = TrackerOptions::Paper(o);
+  EXPECT_TRUE(p.IsValid(&error)) << error;
+  EXPECT_EQ(p.prediction, "zero-velocity");
+  EXPECT_FALSE(p.include_center);
+  EXPECT_EQ(p.point_prior_weight, 0.0);
+  EXPECT_FALSE(p.refine);
+  EXPECT_EQ(p.seed, 9u);
+  EXPECT_EQ(p.algorithm, "pso");
+}
+
+TEST(PredictCenter, ExtrapolatesHalfTheVelocityWithinTheLimits) {
+  const auto fx = MakeFixture("builtin:jog", 0.2);
+  const BodyModel& model = *fx->model;
+  TrackerOptions o;
+  ASSERT_EQ(o.velocity_factor, 0.5);
+  Eigen::VectorXd a = Eigen::VectorXd::Zero(kNumBodyParams), b = a;
+  b[0] = 0.2;   // root x moved 0.2 m
+  b[10] = 0.1;  // an angle moved 0.1 rad
+  // No frame before the previous one: the previous estimate.
+  EXPECT_TRUE(PredictCenter(o, model, b, Eigen::VectorXd()) == b);
+  Eigen::VectorXd c = PredictCenter(o, model, b, a);
+  EXPECT_DOUBLE_EQ(c[0], 0.3);
+  EXPECT_DOUBLE_EQ(c[10], 0.15);
+  EXPECT_NEAR((c - b).cwiseAbs().sum(), 0.1 + 0.05, 1e-15);
+  // Zero velocity: the previous estimate.
+  o.prediction = "zero-velocity";
+  EXPECT_TRUE(PredictCenter(o, model, b, a) == b);
+  // Clamped into the joint limits.
+  o.prediction = "constant-velocity";
+  o.velocity_factor = 1.0;
+  const BodyModel limited = model.WithLimits(AnatomicalLimits(model));
+  const JointLimits& lim = limited.limits();
+  int k = -1;
+  for (int i = 6; i < kNumBodyParams && k < 0; ++i) {
+    if (std::isfinite(lim.upper[i])) k = i;
+  }
+  ASSERT_GE(k, 0);
+  a.setZero();
+  b.setZero();
+  b[k] = lim.upper[k];
+  a[k] = lim.upper[k] - 0.3;
+  c = PredictCenter(o, limited, b, a);
+  EXPECT_EQ(c[k], lim.upper[k]);
+  EXPECT_EQ(PredictCenter(o, model, b, a)[k], lim.upper[k] + 0.3);  // no limits: not clamped
 }
 
 TEST(TrackerOptions, BadValuesAreRejectedWithAReason) {
@@ -313,7 +364,9 @@ TEST(Tracker, ThePointPriorAddsToTheCostButNotAtTheTruth) {
   // The prior is zero at the truth (every point is a marker) and positive
   // elsewhere.
   const OracleFitResult truth = FitTakeToTruth(fx->take, *fx->model);
-  Tracker t(*fx->model, fx->take.rig, 25.0, o);
+  TrackerOptions plain = o;
+  plain.point_prior_weight = 0.0;
+  Tracker t(*fx->model, fx->take.rig, 25.0, plain);
   t.SetFrame(fx->take.detections, 2);
   const double plain_truth = t.Cost(truth.poses.q[2]);
   const double plain_est = t.Cost(r.poses.q[2]);
@@ -324,6 +377,10 @@ TEST(Tracker, ThePointPriorAddsToTheCostButNotAtTheTruth) {
   EXPECT_NEAR(t.Cost(truth.poses.q[2]), plain_truth, 1e-9);
   EXPECT_GT(t.Cost(r.poses.q[2]), plain_est + 1e-3);
   EXPECT_NEAR(t.Cost(r.poses.q[2]), r.frames[2].fitness, 1e-12);
+  // A tracker whose options ask for the prior sets it on every SetFrame.
+  Tracker with_prior(*fx->model, fx->take.rig, 25.0, o);
+  with_prior.SetFrame(fx->take.detections, 2);
+  EXPECT_NEAR(with_prior.Cost(r.poses.q[2]), r.frames[2].fitness, 1e-12);
 }
 
 TEST(TrackOutput, SourceFramesReproduceTheModelsMarkers) {
