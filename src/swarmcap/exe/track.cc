@@ -29,8 +29,11 @@ void AddTrackCommand(CLI::App& app) {
                "markers.csv, motion.bvh, frames.csv and summary.json");
   cmd->add_option("--take", a->take, "take folder")->required();
   cmd->add_option("--out", a->out, "output folder")->required();
-  cmd->add_option("--algorithm", o.algorithm, "optimizer: apso (the paper's annealed PSO) or pso (classic)")
-      ->check(CLI::IsMember({"apso", "pso"}))
+  cmd->add_option("--algorithm", o.algorithm,
+                  "apso (the paper's annealed PSO, six stages), classic-pso (six stages), or over all 45 "
+                  "parameters at once: pso (annealed), pf (particle filter), apf (annealed particle filter), "
+                  "pa (parametric annealing)")
+      ->check(CLI::IsMember({"apso", "classic-pso", "pso", "pf", "apf", "pa"}))
       ->capture_default_str();
   cmd->add_option("--likelihood", o.likelihood.type,
                   "robust (gated reprojection, ours) or epipolar (the paper's II.C)")
@@ -71,8 +74,8 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--epipolar-weight", o.likelihood.epipolar_weight, "robust: weight of the epipolar term")
       ->capture_default_str();
   cmd->add_flag("--paper", a->paper,
-                "the paper's tracker: zero-velocity, every particle sampled, no point prior, no refinement "
-                "(overrides --prediction, --sample-center, --point-prior and --no-refine)");
+                "the paper's tracker: zero-velocity, every particle sampled, no point prior, no refinement, no "
+                "recovery (overrides --prediction, --sample-center, --point-prior, --no-refine, --recovery-sweeps)");
   cmd->add_flag("--no-refine", a->no_refine,
                 "no gradient refinement after the six stages (the paper's tracker)");
   cmd->add_option("--refine-iterations", o.refine_options.max_iterations, "refinement: LM iterations")
@@ -80,6 +83,11 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--refine-gate-px", o.refine_options.gate_px, "refinement: association radius (px)")
       ->capture_default_str();
   cmd->add_option("--refine-kernel-px", o.refine_options.huber_px, "refinement: Cauchy kernel scale (px)")
+      ->capture_default_str();
+  cmd->add_option("--recovery-sweeps", o.recovery_sweeps,
+                  "extra sweeps on a frame whose cost jumps (0: off, the paper's fixed budget)")
+      ->capture_default_str();
+  cmd->add_option("--recovery-ratio", o.recovery_ratio, "recovery: cost jump that triggers it (x previous)")
       ->capture_default_str();
   cmd->add_option("--point-prior", o.point_prior_weight,
                   "weight of a term asking every frame's triangulated points to be explained (0: off, the paper)")

@@ -111,8 +111,8 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   j["config"] = options.config;
   nlohmann::json stages = nlohmann::json::array();
   long budget = 0;
-  for (int s = 0; s < kNumPartitions; ++s) {
-    stages.push_back({{"stage", kStageNames[s]},
+  for (int s = 0; s < result.num_stages; ++s) {
+    stages.push_back({{"stage", result.stage_names[s]},
                       {"particles", result.budgets[s].particles},
                       {"iterations", result.budgets[s].iterations}});
     budget += result.budgets[s].evaluations();
@@ -162,14 +162,25 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   j["median_ms"] = Percentile(ms, 50);
   j["p95_ms"] = Percentile(ms, 95);
   nlohmann::json sm;
-  for (int s = 0; s < kNumPartitions; ++s) {
+  for (int s = 0; s < result.num_stages; ++s) {
     double sum = 0;
     for (double v : stage_ms[s]) sum += v;
-    sm[kStageNames[s]] = {{"median", Percentile(stage_ms[s], 50)}, {"mean", n ? sum / n : 0.0}};
+    sm[result.stage_names[s]] = {{"median", Percentile(stage_ms[s], 50)}, {"mean", n ? sum / n : 0.0}};
   }
   j["stage_ms"] = sm;
   j["refine"]["ms"] = {{"median", Percentile(refine_ms, 50)}};
   j["refine"]["frames_kept"] = refined;
+  int recovery_frames = 0, recovered = 0;
+  for (const FrameEstimate& f : result.frames) {
+    recovery_frames += f.recovery_sweeps > 0 ? 1 : 0;
+    recovered += f.recovered ? 1 : 0;
+  }
+  j["recovery"] = {{"sweeps", options.recovery_sweeps},
+                   {"ratio", options.recovery_ratio},
+                   {"margin", options.recovery_margin},
+                   {"sigma_scale", options.recovery_sigma_scale},
+                   {"frames_tried", recovery_frames},
+                   {"frames_recovered", recovered}};
   j["fitness"] = {{"median", Percentile(fitness, 50)}, {"max", n ? *std::max_element(fitness.begin(), fitness.end()) : 0.0}};
   j["eval"] = eval ? EvalResultToJson(*eval) : nlohmann::json();
   return j;

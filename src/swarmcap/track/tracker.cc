@@ -14,6 +14,9 @@
 namespace swarmcap {
 namespace {
 
+// Frames whose lowest cost is the recovery's reference.
+constexpr int kRecoveryWindow = 10;
+
 double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -25,8 +28,9 @@ bool TrackerOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (algorithm != "apso" && algorithm != "pso") {
-    return fail("algorithm must be apso or pso, got '" + algorithm + "'");
+  if (algorithm != "apso" && algorithm != "classic-pso" && algorithm != "pso" && algorithm != "pf" &&
+      algorithm != "apf" && algorithm != "pa") {
+    return fail("algorithm must be apso, classic-pso, pso, pf, apf or pa, got '" + algorithm + "'");
   }
   std::string sub;
   if (!likelihood.IsValid(&sub)) return fail("likelihood: " + sub);
@@ -56,6 +60,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
     return fail("point_prior_scale_m must be > 0");
   }
   if (refine && !refine_options.IsValid(&sub)) return fail(sub);
+  if (recovery_sweeps < 0) return fail("recovery_sweeps must be >= 0");
+  if (!(recovery_ratio >= 1.0) || !std::isfinite(recovery_ratio)) return fail("recovery_ratio must be >= 1");
+  if (!(recovery_margin >= 0.0) || !std::isfinite(recovery_margin)) return fail("recovery_margin must be >= 0");
+  if (!(recovery_sigma_scale > 0.0) || !std::isfinite(recovery_sigma_scale)) {
+    return fail("recovery_sigma_scale must be > 0");
+  }
   if (threads < 1) return fail("threads must be >= 1");
   if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
@@ -67,6 +77,7 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.include_center = false;
   base.point_prior_weight = 0.0;
   base.refine = false;
+  base.recovery_sweeps = 0;
   return base;
 }
 
@@ -81,6 +92,24 @@ StageBudgets TrackerOptions::Budgets() const {
     if (iterations[s] > 0) b[s].iterations = iterations[s];
   }
   return b;
+}
+
+bool TrackerOptions::Staged() const { return algorithm == "apso" || algorithm == "classic-pso"; }
+
+StageBudget TrackerOptions::UnstagedBudget() const {
+  long total = 0;
+  for (const StageBudget& b : Budgets()) total += b.evaluations();
+  const int iters = algorithm == "pf" ? 1 : (algorithm == "pso" ? 10 : 5);
+  StageBudget b{static_cast<int>(std::max(1L, total / iters)), iters};
+  if (particles[0] > 0) b.particles = particles[0];
+  if (iterations[0] > 0) b.iterations = iterations[0];
+  return b;
+}
+
+std::string TrackerOptions::OptimizerName() const {
+  if (algorithm == "classic-pso") return "pso";
+  if (algorithm == "pso") return "apso";
+  return algorithm;
 }
 
 double TrackerOptions::P0Scale(double fps) const {
@@ -137,7 +166,7 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
   sigma_.head<3>().setConstant(f * options.sigma_translation_m);
 
   likelihood_ = MakeLikelihood(options.likelihood);
-  optimizer_ = MakeOptimizer(options.algorithm);
+  optimizer_ = MakeOptimizer(options.OptimizerName());
   obs_.SetRig(rig);
 
   const JointLimits& limits = model.limits();
@@ -145,9 +174,12 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
   const int torso = model.PartitionIndex(kStageNames[0]);
   SWARMCAP_CHECK(torso >= 0);
   const std::vector<int>& root_params = model.partitions()[torso].params;
-  for (int s = 0; s < kNumPartitions; ++s) {
-    const int p = model.PartitionIndex(kStageNames[s]);
-    SWARMCAP_CHECK_MSG(p >= 0, std::string("the body model has no partition ") + kStageNames[s]);
+  if (!options.Staged()) {
+    num_stages_ = 1;
+    budgets_ = StageBudgets{};
+    budgets_[0] = options.UnstagedBudget();
+  }
+  for (int s = 0; s < num_stages_; ++s) {
     Stage& st = stages_[s];
     std::vector<double> sd;
     if (s > 0 && options.refine_root) {
@@ -156,9 +188,14 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
         sd.push_back(options.root_refine_factor * sigma_[i]);
       }
     }
-    for (int i : model.partitions()[p].params) {
-      st.params.push_back(i);
-      sd.push_back(sigma_[i]);
+    // An unstaged search takes every partition's parameters, in stage order.
+    for (int k = (num_stages_ == 1 ? 0 : s); k < (num_stages_ == 1 ? kNumPartitions : s + 1); ++k) {
+      const int p = model.PartitionIndex(kStageNames[k]);
+      SWARMCAP_CHECK_MSG(p >= 0, std::string("the body model has no partition ") + kStageNames[k]);
+      for (int i : model.partitions()[p].params) {
+        st.params.push_back(i);
+        sd.push_back(sigma_[i]);
+      }
     }
     const int n = static_cast<int>(st.params.size());
     st.sigma = Eigen::Map<const Eigen::VectorXd>(sd.data(), n);
@@ -178,6 +215,8 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
 }
 
 Tracker::~Tracker() = default;
+
+void Tracker::ResetOptimizer() { optimizer_->Reset(); }
 
 void Tracker::SetFrame(const Detections& detections, int frame) {
   if (detections.num_views() != rig_.num_cameras()) {
@@ -204,7 +243,7 @@ double Tracker::Cost(const Eigen::VectorXd& q) {
 }
 
 double Tracker::SearchStage(int stage, double sigma_scale, uint64_t stream, Eigen::VectorXd* q, long* evaluations) {
-  SWARMCAP_CHECK(stage >= 0 && stage < kNumPartitions);
+  SWARMCAP_CHECK(stage >= 0 && stage < num_stages_);
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   SWARMCAP_CHECK(sigma_scale > 0.0);
   const Stage& st = stages_[stage];
@@ -235,7 +274,7 @@ SweepResult Tracker::Sweep(const Eigen::VectorXd& start, double sigma_scale, uin
   SWARMCAP_CHECK(start.size() == kNumBodyParams);
   SweepResult out;
   out.q = start;
-  for (int s = 0; s < kNumPartitions; ++s) {
+  for (int s = 0; s < num_stages_; ++s) {
     const auto t0 = std::chrono::steady_clock::now();
     out.cost = SearchStage(s, sigma_scale, stream, &out.q, &out.evaluations);
     out.stage_cost[s] = out.cost;
@@ -288,6 +327,27 @@ Eigen::VectorXd PredictCenter(const TrackerOptions& options, const BodyModel& mo
   return center;
 }
 
+void Tracker::Recover(const Eigen::VectorXd& previous, FrameEstimate* est) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < options_.recovery_sweeps; ++k) {
+    // Streams above the frames' (frame numbers) and the init's (2^40).
+    const uint64_t stream = (uint64_t{1} << 48) + static_cast<uint64_t>(est->frame) * 64 + k;
+    SweepResult r = Sweep(k == 0 ? previous : est->q, options_.recovery_sigma_scale, stream);
+    est->evaluations += r.evaluations;
+    if (options_.refine) {
+      Refine(&r.q, &r.cost);
+      ++est->evaluations;
+    }
+    ++est->recovery_sweeps;
+    if (r.cost < est->fitness) {
+      est->q = std::move(r.q);
+      est->fitness = r.cost;
+      est->recovered = true;
+    }
+  }
+  est->ms += MsSince(t0);
+}
+
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
                       const TrackProgress& progress) {
   std::string error;
@@ -303,6 +363,8 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   TrackResult out;
   out.fps = take.info.fps;
   out.budgets = tracker.budgets();
+  out.num_stages = tracker.num_stages();
+  for (int s = 0; s < out.num_stages; ++s) out.stage_names[s] = tracker.stage_name(s);
   out.p0_scale = tracker.p0_scale();
   out.sigma_translation_m = tracker.sigma()[0];
   out.sigma_angle_rad = tracker.sigma()[3];
@@ -310,9 +372,16 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     out.init = InitializeFromTruth(take, model);
     tracker.SetFrame(take.detections, 0);
     out.init.cost = tracker.Cost(out.init.q);
-  } else {
+  } else if (options.algorithm == "apso") {
     out.init = InitializeAuto(tracker, take.detections, 0);
+  } else {
+    // The automatic initialisation is the six-stage annealed PSO's, whatever tracks.
+    TrackerOptions init_options = options;
+    init_options.algorithm = "apso";
+    Tracker init_tracker(model, take.rig, take.info.fps, init_options);
+    out.init = InitializeAuto(init_tracker, take.detections, 0);
   }
+  tracker.ResetOptimizer();
   BodyData data(model);
   Eigen::VectorXd previous = out.init.q;
   Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
@@ -320,6 +389,12 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   for (int f = 0; f < n; ++f) {
     const Eigen::VectorXd center = PredictCenter(options, model, previous, before_previous);
     FrameEstimate est = tracker.TrackFrame(take.detections, f, center);
+    if (options.recovery_sweeps > 0 && f > 0) {
+      // The reference: the lowest cost of the last kRecoveryWindow frames.
+      double reference = out.frames.back().fitness;
+      for (int k = std::max(0, f - kRecoveryWindow); k < f; ++k) reference = std::min(reference, out.frames[k].fitness);
+      if (est.fitness > options.recovery_ratio * reference + options.recovery_margin) tracker.Recover(previous, &est);
+    }
     if (f >= 1) before_previous = previous;
     previous = est.q;
     ForwardKinematics(model, est.q, &data);

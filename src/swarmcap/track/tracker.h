@@ -61,7 +61,18 @@ inline constexpr std::array<const char*, kNumPartitions> kStageNames = {
     "torso", "left_arm", "right_arm", "left_leg", "right_leg", "head"};
 
 struct TrackerOptions {
-  std::string algorithm = "apso";  // MakeOptimizer: "apso" (the paper's) or "pso"
+  // The search (issue 5's baselines share the tracker):
+  //   "apso"         the paper's annealed PSO in six stages (the default)
+  //   "classic-pso"  classic global-best PSO in the same six stages
+  //   "pso"          the annealed PSO over all 45 parameters at once (what
+  //                  the partitioning buys)
+  //   "pf", "apf", "pa"  the particle filter, annealed particle filter and
+  //                  parametric annealing (optim/baselines.h) over all 45
+  //                  parameters at once
+  // The unstaged ones spend the configuration's whole budget (4300
+  // evaluations per frame for base) in one stage: pso as 10 iterations,
+  // apf and pa as 5 layers, pf as one population (UnstagedBudget()).
+  std::string algorithm = "apso";
   LikelihoodOptions likelihood;    // "robust" (ours) or "epipolar" (the paper's)
   std::string config = "base";     // a preset of presets.h
   // Per-stage overrides of the preset (stage order); 0 keeps the preset's.
@@ -111,21 +122,43 @@ struct TrackerOptions {
   bool refine = true;
   RefineOptions refine_options;
 
+  // Not in the paper: recovery. When a frame's cost exceeds
+  // recovery_ratio x the lowest cost of the last 10 frames +
+  // recovery_margin (a limb
+  // jumped to other detections, or the motion outran the prediction), up
+  // to recovery_sweeps extra sweeps run, with every sigma multiplied by
+  // recovery_sigma_scale, from the previous estimate (zero velocity) and
+  // then from the best so far; the best pose wins (refined as above). The
+  // extra evaluations count in the frame's total. 0 sweeps: off (the
+  // paper's fixed budget).
+  int recovery_sweeps = 2;            // >= 0
+  double recovery_ratio = 1.5;        // >= 1
+  double recovery_margin = 0.05;      // >= 0, in cost units
+  double recovery_sigma_scale = 2.0;  // > 0
+
   int threads = 1;     // >= 1
   uint64_t seed = 1;
   std::string init = "truth";  // "truth" | "auto" (init.h)
   AutoInitOptions auto_init;
 
   // The paper's tracker: zero-velocity model, every starting particle
-  // sampled, no point prior, no refinement; everything else as `base`.
-  // The defaults above are swarmcap's tracker (the paper's plus those
-  // four).
+  // sampled, no point prior, no refinement, no recovery; everything else
+  // as `base`. The defaults above are swarmcap's tracker (the paper's plus
+  // those five).
   static TrackerOptions Paper(TrackerOptions base);
   static TrackerOptions Paper();
 
   bool IsValid(std::string* error) const;
   // The preset's budgets with the overrides applied (the options must be valid).
   StageBudgets Budgets() const;
+  // Whether the algorithm searches the six stages (apso, classic-pso).
+  bool Staged() const;
+  // The one stage's budget of an unstaged algorithm: the total of
+  // Budgets() split as described at `algorithm`; particles[0] and
+  // iterations[0], when set, replace it.
+  StageBudget UnstagedBudget() const;
+  // The optimizer (MakeOptimizer) behind the algorithm.
+  std::string OptimizerName() const;
   // The factor applied to P0 at this frame rate.
   double P0Scale(double fps) const;
 };
@@ -140,6 +173,8 @@ struct FrameEstimate {
   std::array<double, kNumPartitions> stage_ms{};
   double refine_ms = 0.0;     // wall time of the refinement (0 when off)
   bool refined = false;       // the refinement was kept
+  int recovery_sweeps = 0;    // extra sweeps run by the recovery
+  bool recovered = false;     // one of them won
 };
 
 // One pass of the six stages.
@@ -179,7 +214,11 @@ class Tracker {
   // true and replaces *q (and *cost, its cost) when the refined pose costs
   // no more than *cost.
   bool Refine(Eigen::VectorXd* q, double* cost);
-  // SetFrame + Sweep(previous, 1, frame) + Refine when enabled, timed: the
+  // The recovery (TrackerOptions::recovery_sweeps) on the current frame:
+  // extra sweeps from `previous` and from est->q; updates *est when one
+  // of them costs less.
+  void Recover(const Eigen::VectorXd& previous, FrameEstimate* est);
+  // SetFrame + Sweep(center, 1, frame) + Refine when enabled, timed: the
   // tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
 
@@ -196,7 +235,14 @@ class Tracker {
   const Rig& rig() const { return rig_; }
   double fps() const { return fps_; }
   const TrackerOptions& options() const { return options_; }
+  // The budgets of the stages searched (num_stages() of them; the rest 0).
   const StageBudgets& budgets() const { return budgets_; }
+  int num_stages() const { return num_stages_; }
+  // "torso" ... "head", or "all" for an unstaged algorithm.
+  const char* stage_name(int stage) const { return num_stages_ == 1 ? "all" : kStageNames[stage]; }
+  // Forgets what a stateful optimizer (pf, apf) carries between frames; TrackTake calls it
+  // before the first frame.
+  void ResetOptimizer();
   double p0_scale() const { return p0_scale_; }
   // The motion model's sd of every parameter at this frame rate (P0 = diag(sigma^2)).
   const Eigen::VectorXd& sigma() const { return sigma_; }
@@ -219,6 +265,7 @@ class Tracker {
   double fps_;
   TrackerOptions options_;
   StageBudgets budgets_;
+  int num_stages_ = kNumPartitions;
   double p0_scale_ = 1.0;
   Eigen::VectorXd sigma_;
   std::array<Stage, kNumPartitions> stages_;
@@ -242,7 +289,9 @@ Eigen::VectorXd PredictCenter(const TrackerOptions& options, const BodyModel& mo
 struct TrackResult {
   // The settings in force (they depend on the take's frame rate).
   double fps = 0.0;
-  StageBudgets budgets{};
+  StageBudgets budgets{};  // of the num_stages stages searched
+  int num_stages = kNumPartitions;
+  std::array<std::string, kNumPartitions> stage_names{};
   double p0_scale = 1.0;
   double sigma_translation_m = 0.0;  // after p0_scale
   double sigma_angle_rad = 0.0;      // after p0_scale

@@ -71,6 +71,7 @@ TEST(TrackerOptions, DefaultsAreThePapersPlusOursAndValid) {
   EXPECT_TRUE(o.include_center);
   EXPECT_GT(o.point_prior_weight, 0.0);
   EXPECT_TRUE(o.refine);
+  EXPECT_GT(o.recovery_sweeps, 0);
   o.algorithm = "pso";
   EXPECT_TRUE(o.IsValid(&error)) << error;
   // The paper's tracker keeps everything else.
@@ -81,6 +82,7 @@ TEST(TrackerOptions, DefaultsAreThePapersPlusOursAndValid) {
   EXPECT_FALSE(p.include_center);
   EXPECT_EQ(p.point_prior_weight, 0.0);
   EXPECT_FALSE(p.refine);
+  EXPECT_EQ(p.recovery_sweeps, 0);
   EXPECT_EQ(p.seed, 9u);
   EXPECT_EQ(p.algorithm, "pso");
 }
@@ -129,8 +131,13 @@ TEST(TrackerOptions, BadValuesAreRejectedWithAReason) {
     EXPECT_FALSE(o.IsValid(&error)) << what;
     EXPECT_FALSE(error.empty()) << what;
   };
-  rejects([](TrackerOptions& o) { o.algorithm = "apf"; }, "algorithm");
+  rejects([](TrackerOptions& o) { o.algorithm = "simplex"; }, "algorithm");
   rejects([](TrackerOptions& o) { o.config = "config4"; }, "config");
+  rejects([](TrackerOptions& o) { o.recovery_sweeps = -1; }, "recovery sweeps");
+  rejects([](TrackerOptions& o) { o.recovery_ratio = 0.5; }, "recovery ratio");
+  rejects([](TrackerOptions& o) { o.recovery_sigma_scale = 0; }, "recovery sigma");
+  rejects([](TrackerOptions& o) { o.prediction = "kalman"; }, "prediction");
+  rejects([](TrackerOptions& o) { o.velocity_factor = 1.5; }, "velocity factor");
   rejects([](TrackerOptions& o) { o.likelihood.type = "chamfer"; }, "likelihood");
   rejects([](TrackerOptions& o) { o.particles[0] = -1; }, "particles");
   rejects([](TrackerOptions& o) { o.iterations[5] = -2; }, "iterations");
@@ -259,6 +266,7 @@ TEST(Tracker, WithoutRefinementThePapersTrackerStaysWithinTwoCentimetres) {
   const auto fx = MakeFixture("builtin:walk", 1.0);
   TrackerOptions o;
   o.refine = false;
+  o.recovery_sweeps = 0;  // the paper's fixed budget
   const TrackResult r = TrackTake(fx->take, *fx->model, o);
   const EvalResult e = Evaluate(*fx->take.truth, r.markers);
   EXPECT_LT(e.mean_mm, 20.0);
@@ -342,13 +350,79 @@ TEST(Tracker, TheEpipolarLikelihoodAndClassicPsoRun) {
   const auto fx = MakeFixture("builtin:walk", 0.2);
   TrackerOptions o;
   o.likelihood.type = "epipolar";
-  o.algorithm = "pso";
+  o.algorithm = "classic-pso";
   const TrackResult r = TrackTake(fx->take, *fx->model, o);
   ASSERT_EQ(r.poses.size(), fx->take.detections.num_frames());
   for (const FrameEstimate& f : r.frames) {
     EXPECT_TRUE(f.q.allFinite());
     EXPECT_TRUE(std::isfinite(f.fitness));
     EXPECT_EQ(f.evaluations, 4301);
+  }
+}
+
+// The unstaged algorithms search all 45 parameters in one stage with the
+// configuration's whole budget, and follow a short clean walk (loosely:
+// without the partitioning they are much less precise, the paper's point).
+TEST(Tracker, UnstagedAlgorithmsSpendTheSameBudgetInOneStage) {
+  const auto fx = MakeFixture("builtin:walk", 0.12);
+  for (const char* algorithm : {"pso", "pf", "apf", "pa"}) {
+    SCOPED_TRACE(algorithm);
+    TrackerOptions o;
+    o.algorithm = algorithm;
+    o.recovery_sweeps = 0;  // the same budget on every frame
+    ASSERT_FALSE(o.Staged());
+    const StageBudget b = o.UnstagedBudget();
+    EXPECT_EQ(b.evaluations(), 4300);
+    Tracker t(*fx->model, fx->take.rig, 25.0, o);
+    EXPECT_EQ(t.num_stages(), 1);
+    EXPECT_STREQ(t.stage_name(0), "all");
+    EXPECT_EQ(t.stage_params(0).size(), static_cast<size_t>(kNumBodyParams));
+    const TrackResult r = TrackTake(fx->take, *fx->model, o);
+    EXPECT_EQ(r.num_stages, 1);
+    EXPECT_EQ(r.stage_names[0], "all");
+    const EvalResult e = Evaluate(*fx->take.truth, r.markers);
+    EXPECT_GE(e.mmta_pct, 75.0);
+    EXPECT_LT(e.mean_mm, 60.0);
+    for (const FrameEstimate& f : r.frames) {
+      // The filters evaluate their weighted mean once more; + the refined pose.
+      const long extra = std::string(algorithm) == "pso" ? 1 : 2;
+      EXPECT_EQ(f.evaluations, 4300 + extra) << "frame " << f.frame;
+      EXPECT_TRUE(f.q.allFinite());
+    }
+  }
+  TrackerOptions o;
+  o.algorithm = "apf";
+  o.particles[0] = 700;
+  o.iterations[0] = 5;  // the paper's APF
+  EXPECT_EQ(o.UnstagedBudget().evaluations(), 3500);
+  o.algorithm = "simplex";
+  EXPECT_FALSE(o.IsValid(nullptr));
+}
+
+// A frame whose cost jumps gets the recovery's extra sweeps, which run from
+// the previous estimate and are counted; the result is never worse than
+// without them.
+TEST(Tracker, RecoveryRunsExtraSweepsWhenTheCostJumps) {
+  auto fx = MakeFixture("builtin:walk", 0.2);
+  // Frame 3's detections of view 0 are shifted by 30 px: its cost jumps.
+  Detections& d = fx->take.detections;
+  d.Mutable(3, 0).row(0).array() += 30.0;
+  TrackerOptions o;
+  o.recovery_sweeps = 0;
+  const TrackResult plain = TrackTake(fx->take, *fx->model, o);
+  o.recovery_sweeps = 2;
+  const TrackResult rec = TrackTake(fx->take, *fx->model, o);
+  ASSERT_EQ(plain.frames.size(), rec.frames.size());
+  for (size_t f = 0; f < rec.frames.size(); ++f) {
+    EXPECT_EQ(plain.frames[f].recovery_sweeps, 0);
+    if (f == 3) {
+      EXPECT_EQ(rec.frames[f].recovery_sweeps, 2);
+      EXPECT_EQ(rec.frames[f].evaluations, 3 * 4301);
+      EXPECT_LE(rec.frames[f].fitness, plain.frames[f].fitness);
+    } else if (f < 3) {
+      EXPECT_EQ(rec.frames[f].recovery_sweeps, 0) << f;
+      EXPECT_TRUE(rec.frames[f].q == plain.frames[f].q) << f;
+    }
   }
 }
 
