@@ -168,6 +168,8 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
   likelihood_ = MakeLikelihood(options.likelihood);
   optimizer_ = MakeOptimizer(options.OptimizerName());
   obs_.SetRig(rig);
+  // The robust likelihood's gate: NearestWithin's gated-grid fast path.
+  likelihood_->ConfigureObservations(&obs_);
 
   const JointLimits& limits = model.limits();
   const bool bounded = !limits.IsUnbounded();
