@@ -14,6 +14,7 @@ option(SWARMCAP_BUILD_TESTS "Build the unit tests" ${SWARMCAP_TOP_LEVEL})
 option(SWARMCAP_BUILD_BENCH "Build the Google Benchmark binaries" ${SWARMCAP_TOP_LEVEL})
 option(SWARMCAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SWARMCAP_WERROR "Treat warnings as errors" OFF)
+option(SWARMCAP_WITH_OPENCV "Build the viz module and `swarmcap render` (needs OpenCV)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -26,6 +27,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED)
+if(SWARMCAP_WITH_OPENCV)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+endif()
 
 include(cmake/SwarmcapHelpers.cmake)
 

@@ -1,10 +1,14 @@
 # Modules, lowest layer first: a module links only modules listed before it.
-#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> eval -> track -> exe
-foreach(_m util geometry camera body io optim synth likelihood eval track)
+#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> eval -> track -> experiment
+#   -> viz (optional, SWARMCAP_WITH_OPENCV) -> exe
+foreach(_m util geometry camera body io optim synth likelihood eval track experiment)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_m}/CMakeLists.txt)
     add_subdirectory(${_m})
   endif()
 endforeach()
+if(SWARMCAP_WITH_OPENCV)
+  add_subdirectory(viz)
+endif()
 
 # The umbrella target.
 add_library(swarmcap_all INTERFACE)

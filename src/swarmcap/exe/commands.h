@@ -14,5 +14,7 @@ void AddFitCommand(CLI::App& app);
 void AddEvalCommand(CLI::App& app);
 void AddTrackCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
+void AddRenderCommand(CLI::App& app);  // always registered; works only with OpenCV
+void AddExperimentCommand(CLI::App& app);
 
 }  // namespace swarmcap::exe

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddEvalCommand(app);
   swarmcap::exe::AddTrackCommand(app);
   swarmcap::exe::AddDemoCommand(app);
+  swarmcap::exe::AddRenderCommand(app);
+  swarmcap::exe::AddExperimentCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
