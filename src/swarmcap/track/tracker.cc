@@ -391,7 +391,9 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   for (int f = 0; f < n; ++f) {
     const Eigen::VectorXd center = PredictCenter(options, model, previous, before_previous);
     FrameEstimate est = tracker.TrackFrame(take.detections, f, center);
-    if (options.recovery_sweeps > 0 && f > 0) {
+    // Not for the filters: their particle set carries between frames, and
+    // extra sweeps would advance it.
+    if (options.recovery_sweeps > 0 && f > 0 && options.algorithm != "pf" && options.algorithm != "apf") {
       // The reference: the lowest cost of the last kRecoveryWindow frames.
       double reference = out.frames.back().fitness;
       for (int k = std::max(0, f - kRecoveryWindow); k < f; ++k) reference = std::min(reference, out.frames[k].fitness);

@@ -130,7 +130,8 @@ struct TrackerOptions {
   // recovery_sigma_scale, from the previous estimate (zero velocity) and
   // then from the best so far; the best pose wins (refined as above). The
   // extra evaluations count in the frame's total. 0 sweeps: off (the
-  // paper's fixed budget).
+  // paper's fixed budget). Never for pf and apf, whose particle set
+  // carries between frames.
   int recovery_sweeps = 2;            // >= 0
   double recovery_ratio = 1.5;        // >= 1
   double recovery_margin = 0.05;      // >= 0, in cost units

@@ -390,6 +390,15 @@ TEST(Tracker, UnstagedAlgorithmsSpendTheSameBudgetInOneStage) {
       EXPECT_TRUE(f.q.allFinite());
     }
   }
+  // The filters never get the recovery's sweeps (their state carries).
+  {
+    auto jumpy = MakeFixture("builtin:walk", 0.12);
+    jumpy->take.detections.Mutable(2, 0).row(0).array() += 30.0;
+    TrackerOptions o;
+    o.algorithm = "pf";
+    const TrackResult r = TrackTake(jumpy->take, *jumpy->model, o);
+    for (const FrameEstimate& f : r.frames) EXPECT_EQ(f.recovery_sweeps, 0) << f.frame;
+  }
   TrackerOptions o;
   o.algorithm = "apf";
   o.particles[0] = 700;
