@@ -112,7 +112,7 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   nlohmann::json stages = nlohmann::json::array();
   long budget = 0;
   for (int s = 0; s < result.num_stages; ++s) {
-    stages.push_back({{"stage", result.stage_names[s]},
+    stages.push_back({{"stage", StageName(result.num_stages, s)},
                       {"particles", result.budgets[s].particles},
                       {"iterations", result.budgets[s].iterations}});
     budget += result.budgets[s].evaluations();
@@ -142,10 +142,12 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   std::vector<double> ms, evals, fitness;
   std::array<std::vector<double>, kNumPartitions> stage_ms;
   std::vector<double> refine_ms;
-  int refined = 0;
+  int refined = 0, recovery_frames = 0, recovered = 0;
   for (const FrameEstimate& f : result.frames) {
     refine_ms.push_back(f.refine_ms);
     refined += f.refined ? 1 : 0;
+    recovery_frames += f.recovery_sweeps > 0 ? 1 : 0;
+    recovered += f.recovered ? 1 : 0;
     ms.push_back(f.ms);
     evals.push_back(static_cast<double>(f.evaluations));
     fitness.push_back(f.fitness);
@@ -165,16 +167,11 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   for (int s = 0; s < result.num_stages; ++s) {
     double sum = 0;
     for (double v : stage_ms[s]) sum += v;
-    sm[result.stage_names[s]] = {{"median", Percentile(stage_ms[s], 50)}, {"mean", n ? sum / n : 0.0}};
+    sm[StageName(result.num_stages, s)] = {{"median", Percentile(stage_ms[s], 50)}, {"mean", n ? sum / n : 0.0}};
   }
   j["stage_ms"] = sm;
   j["refine"]["ms"] = {{"median", Percentile(refine_ms, 50)}};
   j["refine"]["frames_kept"] = refined;
-  int recovery_frames = 0, recovered = 0;
-  for (const FrameEstimate& f : result.frames) {
-    recovery_frames += f.recovery_sweeps > 0 ? 1 : 0;
-    recovered += f.recovered ? 1 : 0;
-  }
   j["recovery"] = {{"sweeps", options.recovery_sweeps},
                    {"ratio", options.recovery_ratio},
                    {"margin", options.recovery_margin},

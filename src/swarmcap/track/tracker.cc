@@ -190,8 +190,11 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
         sd.push_back(options.root_refine_factor * sigma_[i]);
       }
     }
-    // An unstaged search takes every partition's parameters, in stage order.
-    for (int k = (num_stages_ == 1 ? 0 : s); k < (num_stages_ == 1 ? kNumPartitions : s + 1); ++k) {
+    // Stage s searches partition s; an unstaged search takes every
+    // partition's parameters, in stage order.
+    const int first = num_stages_ == 1 ? 0 : s;
+    const int last = num_stages_ == 1 ? kNumPartitions - 1 : s;
+    for (int k = first; k <= last; ++k) {
       const int p = model.PartitionIndex(kStageNames[k]);
       SWARMCAP_CHECK_MSG(p >= 0, std::string("the body model has no partition ") + kStageNames[k]);
       for (int i : model.partitions()[p].params) {
@@ -289,8 +292,7 @@ bool Tracker::Refine(Eigen::VectorXd* q, double* cost) {
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   Eigen::VectorXd refined = *q;
   RefinePose(model_, obs_, options_.refine_options, &refined, refine_data_.get());
-  const JointLimits& limits = model_.limits();
-  if (!limits.IsUnbounded()) refined = refined.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  model_.ClampToLimits(&refined);
   if (!refined.allFinite()) return false;
   const double c = Cost(refined);
   if (!(c <= *cost)) return false;
@@ -324,8 +326,7 @@ Eigen::VectorXd PredictCenter(const TrackerOptions& options, const BodyModel& mo
   SWARMCAP_CHECK(previous.size() == kNumBodyParams);
   if (options.prediction != "constant-velocity" || before_previous.size() != kNumBodyParams) return previous;
   Eigen::VectorXd center = previous + options.velocity_factor * (previous - before_previous);
-  const JointLimits& limits = model.limits();
-  if (!limits.IsUnbounded()) center = center.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  model.ClampToLimits(&center);
   return center;
 }
 
@@ -366,7 +367,6 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   out.fps = take.info.fps;
   out.budgets = tracker.budgets();
   out.num_stages = tracker.num_stages();
-  for (int s = 0; s < out.num_stages; ++s) out.stage_names[s] = tracker.stage_name(s);
   out.p0_scale = tracker.p0_scale();
   out.sigma_translation_m = tracker.sigma()[0];
   out.sigma_angle_rad = tracker.sigma()[3];

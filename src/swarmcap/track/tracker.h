@@ -60,6 +60,10 @@ class StageEvaluator;
 inline constexpr std::array<const char*, kNumPartitions> kStageNames = {
     "torso", "left_arm", "right_arm", "left_leg", "right_leg", "head"};
 
+// The name of stage `stage` of a search in `num_stages` stages: kStageNames,
+// or "all" for the one stage of an unstaged algorithm.
+inline const char* StageName(int num_stages, int stage) { return num_stages == 1 ? "all" : kStageNames[stage]; }
+
 struct TrackerOptions {
   // The search (issue 5's baselines share the tracker):
   //   "apso"         the paper's annealed PSO in six stages (the default)
@@ -240,7 +244,7 @@ class Tracker {
   const StageBudgets& budgets() const { return budgets_; }
   int num_stages() const { return num_stages_; }
   // "torso" ... "head", or "all" for an unstaged algorithm.
-  const char* stage_name(int stage) const { return num_stages_ == 1 ? "all" : kStageNames[stage]; }
+  const char* stage_name(int stage) const { return StageName(num_stages_, stage); }
   // Forgets what a stateful optimizer (pf, apf) carries between frames; TrackTake calls it
   // before the first frame.
   void ResetOptimizer();
@@ -291,8 +295,7 @@ struct TrackResult {
   // The settings in force (they depend on the take's frame rate).
   double fps = 0.0;
   StageBudgets budgets{};  // of the num_stages stages searched
-  int num_stages = kNumPartitions;
-  std::array<std::string, kNumPartitions> stage_names{};
+  int num_stages = kNumPartitions;  // StageName(num_stages, s) names them
   double p0_scale = 1.0;
   double sigma_translation_m = 0.0;  // after p0_scale
   double sigma_angle_rad = 0.0;      // after p0_scale

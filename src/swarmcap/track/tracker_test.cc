@@ -379,7 +379,7 @@ TEST(Tracker, UnstagedAlgorithmsSpendTheSameBudgetInOneStage) {
     EXPECT_EQ(t.stage_params(0).size(), static_cast<size_t>(kNumBodyParams));
     const TrackResult r = TrackTake(fx->take, *fx->model, o);
     EXPECT_EQ(r.num_stages, 1);
-    EXPECT_EQ(r.stage_names[0], "all");
+    EXPECT_STREQ(StageName(r.num_stages, 0), "all");
     const EvalResult e = Evaluate(*fx->take.truth, r.markers);
     EXPECT_GE(e.mmta_pct, 75.0);
     EXPECT_LT(e.mean_mm, 60.0);
