@@ -134,13 +134,27 @@ OptimizerSummary Finish(Objective& objective, const SearchSpace& space, const Ei
   return summary;
 }
 
-bool KeptSetFits(const std::vector<int>& state_params, Eigen::Index state_dim,
-                 const Eigen::MatrixXd& particles, const SearchSpace& space, int n) {
-  return !state_params.empty() && state_params == space.params && state_dim == space.center.size() &&
-         particles.cols() == n && particles.rows() == static_cast<Eigen::Index>(space.params.size());
+}  // namespace
+
+namespace internal {
+
+void KeptParticles::Clear() {
+  params.clear();
+  dim = 0;
+  set.resize(0, 0);
 }
 
-}  // namespace
+bool KeptParticles::Fits(const SearchSpace& space, int n) const {
+  return !params.empty() && params == space.params && dim == space.center.size() && set.cols() == n &&
+         set.rows() == static_cast<Eigen::Index>(space.params.size());
+}
+
+void KeptParticles::MarkKept(const SearchSpace& space) {
+  params = space.params;
+  dim = space.center.size();
+}
+
+}  // namespace internal
 
 // ---------------------------------------------------------------- pf
 
@@ -149,11 +163,7 @@ ParticleFilterOptimizer::ParticleFilterOptimizer(const ParticleFilterParams& par
                      "the PF temperature must be finite and > 0");
 }
 
-void ParticleFilterOptimizer::Reset() {
-  state_params_.clear();
-  state_dim_ = 0;
-  particles_.resize(0, 0);
-}
+void ParticleFilterOptimizer::Reset() { kept_.Clear(); }
 
 OptimizerSummary ParticleFilterOptimizer::Minimize(Objective& objective, const SearchSpace& space,
                                                    const OptimizerOptions& options) {
@@ -165,23 +175,22 @@ OptimizerSummary ParticleFilterOptimizer::Minimize(Objective& objective, const S
   const Box box(space);
   const Eigen::VectorXd start = Start(space, box);
   const double* sigma = space.sigma.data();
-  const bool fresh = !KeptSetFits(state_params_, state_dim_, particles_, space, n);
+  const bool fresh = !kept_.Fits(space, n);
   try {
     Eigen::MatrixXd x(dims, n);
     std::vector<double> costs(n, kInf);
     std::vector<Eigen::VectorXd> full(options.threads, space.center);
     FillAndEvaluate(objective, space, options.threads, &x, &costs, &full, [&](int i, int, double* xi) {
       Rng rng(DeriveSeed(options.seed, {kSample, 0u, static_cast<uint64_t>(i)}));
-      const double* base = fresh ? start.data() : particles_.data() + static_cast<Eigen::Index>(i) * dims;
+      const double* base = fresh ? start.data() : kept_.set.data() + static_cast<Eigen::Index>(i) * dims;
       for (int k = 0; k < dims; ++k) xi[k] = box.Clamp(k, base[k] + sigma[k] * ZigguratNormal(rng));
     });
     std::vector<double> w;
     CostWeights(costs, 1.0 / params_.temperature, &w);
     const Eigen::VectorXd mean = WeightedMean(x, w);
     std::vector<int> indices;
-    Resample(x, w, options.seed, 0, &indices, &particles_);
-    state_params_ = space.params;
-    state_dim_ = space.center.size();
+    Resample(x, w, options.seed, 0, &indices, &kept_.set);
+    kept_.MarkKept(space);
     return Finish(objective, space, mean, total, {MinCost(costs)});
   } catch (...) {
     Reset();
@@ -197,11 +206,7 @@ AnnealedParticleFilterOptimizer::AnnealedParticleFilterOptimizer(const AnnealedP
                      "the APF target survival rate must be in (0, 1)");
 }
 
-void AnnealedParticleFilterOptimizer::Reset() {
-  state_params_.clear();
-  state_dim_ = 0;
-  particles_.resize(0, 0);
-}
+void AnnealedParticleFilterOptimizer::Reset() { kept_.Clear(); }
 
 OptimizerSummary AnnealedParticleFilterOptimizer::Minimize(Objective& objective, const SearchSpace& space,
                                                            const OptimizerOptions& options) {
@@ -212,11 +217,11 @@ OptimizerSummary AnnealedParticleFilterOptimizer::Minimize(Objective& objective,
   const Box box(space);
   const Eigen::VectorXd start = Start(space, box);
   const double* sigma = space.sigma.data();
-  const bool fresh = !params_.keep_particles || !KeptSetFits(state_params_, state_dim_, particles_, space, n);
+  const bool fresh = !params_.keep_particles || !kept_.Fits(space, n);
   try {
     Eigen::MatrixXd x(dims, n);
     Eigen::MatrixXd parents;  // the resampled set the next layer diffuses
-    if (!fresh) parents = particles_;
+    if (!fresh) parents = kept_.set;
     std::vector<double> costs(n, kInf), w;
     std::vector<int> indices;
     std::vector<Eigen::VectorXd> full(options.threads, space.center);
@@ -242,9 +247,8 @@ OptimizerSummary AnnealedParticleFilterOptimizer::Minimize(Objective& objective,
       scale *= std::sqrt(a.survival);
     }
     if (params_.keep_particles) {
-      particles_ = std::move(parents);
-      state_params_ = space.params;
-      state_dim_ = space.center.size();
+      kept_.set = std::move(parents);
+      kept_.MarkKept(space);
     }
     return Finish(objective, space, mean, long{n} * layers, std::move(best_per_layer));
   } catch (...) {

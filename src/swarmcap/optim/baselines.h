@@ -46,6 +46,20 @@
 
 namespace swarmcap {
 
+namespace internal {
+// The particle set a filter carries from one Minimize() call to the next.
+struct KeptParticles {
+  std::vector<int> params;  // space.params of the kept set; empty: none kept
+  Eigen::Index dim = 0;     // space.center.size() of the kept set
+  Eigen::MatrixXd set;      // searched parameters x N, resampled
+  void Clear();
+  // A set is kept for this search space and N particles.
+  bool Fits(const SearchSpace& space, int n) const;
+  // `set` now holds the particles for this search space.
+  void MarkKept(const SearchSpace& space);
+};
+}  // namespace internal
+
 struct ParticleFilterParams {
   // T in w = exp(-cost / T), > 0. 1 gives the paper's w = exp(-(1/M) sum s_m).
   double temperature = 1.0;
@@ -77,9 +91,7 @@ class ParticleFilterOptimizer final : public Optimizer {
 
  private:
   ParticleFilterParams params_;
-  std::vector<int> state_params_;  // space.params of the kept set; empty: none kept
-  Eigen::Index state_dim_ = 0;     // space.center.size() of the kept set
-  Eigen::MatrixXd particles_;      // searched parameters x N, resampled
+  internal::KeptParticles kept_;
 };
 
 struct AnnealedParticleFilterParams {
@@ -113,9 +125,7 @@ class AnnealedParticleFilterOptimizer final : public Optimizer {
 
  private:
   AnnealedParticleFilterParams params_;
-  std::vector<int> state_params_;
-  Eigen::Index state_dim_ = 0;
-  Eigen::MatrixXd particles_;
+  internal::KeptParticles kept_;
 };
 
 struct ParametricAnnealingParams {
