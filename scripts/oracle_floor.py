@@ -11,21 +11,11 @@ Standard library only; runs with Debian's /usr/bin/python3.
 import argparse
 import json
 import os
-import re
 import subprocess
 import sys
 import tempfile
 
-ACTIONS = {"run": "jog", "runjump": "jump", "stretch-rom": "stretch"}
-
-
-def clip_action(name):
-    m = re.match(r"^([a-z]+)_(s\d+|[a-z]+\d*)_([a-z-]+)_", name)
-    if not m:
-        return "?"
-    a = m.group(3)
-    return ACTIONS.get(a, a)
-
+from mocap_clips import DEFAULT_MOCAP, DEFAULT_SWARMCAP, clip_action, list_clips, synth_command
 
 def run(cmd):
     p = subprocess.run(cmd, capture_output=True, text=True)
@@ -36,22 +26,16 @@ def run(cmd):
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--mocap", default=os.path.join(here, "..", "..", "shared", "data", "mocap"))
-    ap.add_argument("--swarmcap", default=os.path.join(here, "..", "build", "bin", "swarmcap"))
+    ap.add_argument("--mocap", default=DEFAULT_MOCAP)
+    ap.add_argument("--swarmcap", default=DEFAULT_SWARMCAP)
     ap.add_argument("--out", help="also write the table to this file")
     args = ap.parse_args()
-    clips = sorted(f for f in os.listdir(args.mocap) if f.endswith((".bvh", ".amc")))
+    clips = list_clips(args.mocap)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for clip in clips:
-            path = os.path.join(args.mocap, clip)
-            cmd = [args.swarmcap, "synth", "--motion", path, "--out", os.path.join(tmp, "take")]
-            if clip.endswith(".amc"):
-                subject = clip.split("_")[0] + "_" + clip.split("_")[1]
-                cmd += ["--skeleton", os.path.join(args.mocap, subject + ".asf")]
-            run(cmd)
+            run(synth_command(args.swarmcap, args.mocap, clip, os.path.join(tmp, "take")))
             res = {}
             for rule in ("clip-mean", "rest"):
                 out = run([args.swarmcap, "fit", "--take", os.path.join(tmp, "take"), "--out",

@@ -25,32 +25,13 @@ import sys
 import tempfile
 import time
 
-ACTIONS = {"run": "jog", "runjump": "jump", "stretch-rom": "stretch"}
-
-
-def clip_action(name):
-    m = re.match(r"^([a-z]+)_(s\d+|[a-z]+\d*)_([a-z-]+)_", name)
-    if not m:
-        return "?"
-    a = m.group(3)
-    return ACTIONS.get(a, a)
-
+from mocap_clips import DEFAULT_MOCAP, DEFAULT_SWARMCAP, clip_action, list_clips, synth_command
 
 def run(cmd):
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError(" ".join(cmd) + "\n" + p.stderr)
     return p.stdout
-
-
-def synth_cmd(args, mocap, clip, out):
-    cmd = [args.swarmcap, "synth", "--motion", os.path.join(mocap, clip), "--out", out]
-    if clip.endswith(".amc"):
-        subject = "_".join(clip.split("_")[:2])
-        cmd += ["--skeleton", os.path.join(mocap, subject + ".asf")]
-    if args.frames:
-        cmd += ["--frames", args.frames]
-    return cmd
 
 
 def track(args, take, out, likelihood, seed, init):
@@ -66,7 +47,7 @@ def track(args, take, out, likelihood, seed, init):
 def one_clip(args, clip, tmp):
     base = os.path.join(tmp, re.sub(r"[^A-Za-z0-9_.-]", "_", clip))
     take = base + ".take"
-    run(synth_cmd(args, args.mocap, clip, take))
+    run(synth_command(args.swarmcap, args.mocap, clip, take, args.frames))
     floor = json.loads(run([args.swarmcap, "fit", "--take", take, "--out", base + ".fit", "--json"]))
     res = {"clip": clip, "action": clip_action(clip), "frames": floor["frames"], "floor": floor["mean_mm"]}
     for lik in ("robust", "epipolar"):
@@ -97,10 +78,9 @@ def cells(runs):
 
 
 def main():
-    here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--mocap", default=os.path.join(here, "..", "..", "shared", "data", "mocap"))
-    ap.add_argument("--swarmcap", default=os.path.join(here, "..", "build", "bin", "swarmcap"))
+    ap.add_argument("--mocap", default=DEFAULT_MOCAP)
+    ap.add_argument("--swarmcap", default=DEFAULT_SWARMCAP)
     ap.add_argument("--seeds", type=int, default=5, help="seeds 1..N per likelihood (default 5)")
     ap.add_argument("--quick", action="store_true", help="first 25 frames of every clip, 2 seeds")
     ap.add_argument("--frames", help="synth --frames A:B (frames at 25 fps)")
@@ -116,7 +96,7 @@ def main():
     if args.quick:
         args.frames = args.frames or "0:25"
         args.seeds = min(args.seeds, 2)
-    clips = sorted(f for f in os.listdir(args.mocap) if f.endswith((".bvh", ".amc")))
+    clips = list_clips(args.mocap)
     if args.clips:
         clips = [c for c in clips if any(t in c for t in args.clips)]
     t0 = time.time()
