@@ -1,14 +1,12 @@
 #include "swarmcap/optim/apso.h"
 
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
-#include <mutex>
 #include <vector>
 
 #include <omp.h>
 
+#include "swarmcap/optim/first_failure.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 
@@ -120,9 +118,7 @@ OptimizerSummary RunSwarm(const Rule& rule, Objective& objective, const SearchSp
   OptimizerSummary summary;
   summary.best_cost_per_iteration.assign(iters, kInf);
 
-  std::atomic<bool> failed{false};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
+  internal::FirstFailure failure;
 
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
@@ -139,7 +135,7 @@ OptimizerSummary RunSwarm(const Rule& rule, Objective& objective, const SearchSp
       double* c_new = pbest_cost[it % 2].data();
 #pragma omp for schedule(static)
       for (int i = 0; i < num; ++i) {
-        if (failed.load(std::memory_order_relaxed)) continue;
+        if (failure.failed()) continue;
         const Eigen::Index col = static_cast<Eigen::Index>(i) * dims;
         double* xi = x.data() + col;
         double* vi = Rule::kKeepsVelocity ? vel.data() + col : nullptr;
@@ -159,14 +155,7 @@ OptimizerSummary RunSwarm(const Rule& rule, Objective& objective, const SearchSp
         }
         for (int k = 0; k < dims; ++k) q[params[k]] = xi[k];
         double cost;
-        try {
-          cost = objective.Evaluate(q, thread);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(failure_mutex);
-          if (!failure) failure = std::current_exception();
-          failed.store(true, std::memory_order_relaxed);
-          continue;
-        }
+        if (!failure.Evaluate(objective, q, thread, &cost)) continue;
         if (std::isnan(cost)) cost = kInf;
         const bool improved = it == 0 || cost < c_old[i];
         const double* src = improved ? xi : p_old + col;
@@ -189,11 +178,11 @@ OptimizerSummary RunSwarm(const Rule& rule, Objective& objective, const SearchSp
       }
       if (thread == 0) {
         summary.best_cost_per_iteration[it] = g_cost;
-        if (!failed.load(std::memory_order_relaxed)) summary.evaluations += num;
+        if (!failure.failed()) summary.evaluations += num;
       }
     }
   }
-  if (failure) std::rethrow_exception(failure);
+  failure.RethrowIfFailed();
 
   summary.best = space.center;
   for (int k = 0; k < dims; ++k) summary.best[params[k]] = gbest[0][k];

@@ -3,16 +3,14 @@
 #include <omp.h>
 
 #include <Eigen/Cholesky>
-#include <atomic>
 #include <climits>
 #include <cmath>
-#include <exception>
 #include <limits>
-#include <mutex>
 #include <vector>
 
 #include "swarmcap/optim/annealing.h"
 #include "swarmcap/optim/apso.h"  // ZigguratNormal
+#include "swarmcap/optim/first_failure.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 
@@ -65,32 +63,23 @@ void FillAndEvaluate(Objective& objective, const SearchSpace& space, int threads
   const int dims = static_cast<int>(x->rows());
   const int n = static_cast<int>(x->cols());
   const int* params = space.params.data();
-  std::atomic<bool> failed{false};
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
+  internal::FirstFailure failure;
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int thread = omp_get_thread_num();
     Eigen::VectorXd& q = (*full)[thread];
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      if (failed.load(std::memory_order_relaxed)) continue;
+      if (failure.failed()) continue;
       double* xi = x->data() + static_cast<Eigen::Index>(i) * dims;
       fill(i, thread, xi);
       for (int k = 0; k < dims; ++k) q[params[k]] = xi[k];
       double cost;
-      try {
-        cost = objective.Evaluate(q, thread);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        failed.store(true, std::memory_order_relaxed);
-        continue;
-      }
+      if (!failure.Evaluate(objective, q, thread, &cost)) continue;
       (*costs)[i] = std::isnan(cost) ? kInf : cost;
     }
   }
-  if (failure) std::rethrow_exception(failure);
+  failure.RethrowIfFailed();
 }
 
 double MinCost(const std::vector<double>& costs) {
