@@ -15,6 +15,7 @@ option(SWARMCAP_BUILD_BENCH "Build the Google Benchmark binaries" ${SWARMCAP_TOP
 option(SWARMCAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SWARMCAP_WERROR "Treat warnings as errors" OFF)
 option(SWARMCAP_WITH_OPENCV "Build the viz module and `swarmcap render` (needs OpenCV)" OFF)
+option(SWARMCAP_WITH_PAGMO "Build the pagmo2 peers pagmo-pso and pagmo-cmaes (needs libpagmo-dev)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -29,6 +30,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(OpenMP REQUIRED)
 if(SWARMCAP_WITH_OPENCV)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+endif()
+if(SWARMCAP_WITH_PAGMO)
+  find_package(Pagmo REQUIRED)
 endif()
 
 include(cmake/SwarmcapHelpers.cmake)

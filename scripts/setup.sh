@@ -10,6 +10,8 @@ PACKAGES=(
 )
 # Optional: OpenCV for the viz module and `swarmcap render` (-DSWARMCAP_WITH_OPENCV=ON).
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
+# Optional: pagmo2 for the outside optimizer peers pagmo-pso, pagmo-cmaes (-DSWARMCAP_WITH_PAGMO=ON).
+if [ "${SWARMCAP_WITH_PAGMO:-0}" = "1" ]; then PACKAGES+=(libpagmo-dev); fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -6,6 +6,10 @@ BUILD_DIR=${BUILD_DIR:-build}
 # SWARMCAP_WITH_OPENCV=1 (as for scripts/setup.sh) also builds and tests the viz module.
 OPENCV=OFF
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then OPENCV=ON; fi
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSWARMCAP_WITH_OPENCV=$OPENCV ${CMAKE_ARGS:-}
+# SWARMCAP_WITH_PAGMO=1 also builds and tests the pagmo2 peers.
+PAGMO=OFF
+if [ "${SWARMCAP_WITH_PAGMO:-0}" = "1" ]; then PAGMO=ON; fi
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSWARMCAP_WITH_OPENCV=$OPENCV \
+  -DSWARMCAP_WITH_PAGMO=$PAGMO ${CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j "$(nproc)"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)"

@@ -87,7 +87,9 @@ void AddExperimentCommand(CLI::App& app) {
   paper->add_option("--trackers", a->trackers, "comma-separated: paper (TrackerOptions::Paper()), swarmcap (defaults)")
       ->capture_default_str();
   paper->add_option("--algorithms", a->algorithms,
-                    "Table VII: comma-separated optimizers compared with apso (default pa,apf,pf,pso,classic-pso; "
+                    "Table VII: comma-separated algorithms compared with apso (default pa,apf,pf,pso,classic-pso,"
+                    "pagmo-pso,pagmo-cmaes,pagmo-pso-unstaged,pagmo-cmaes-unstaged, the pagmo ones skipped in a "
+                    "build without pagmo2; "
                     "given explicitly, an unknown one is an error)");
   paper->add_option("--actions", a->actions, "comma-separated subset of stretch,wave,walk,jog,jump,skip");
   paper->add_option("--synth-seed", o.synth_seed, "seed of every synthesised take")->capture_default_str();

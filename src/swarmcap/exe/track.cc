@@ -13,6 +13,15 @@
 #include "swarmcap/util/error.h"
 
 namespace swarmcap::exe {
+namespace {
+
+std::vector<std::string> AlgorithmNameList() {
+  std::vector<std::string> names;
+  for (const TrackerAlgorithm& a : TrackerAlgorithms()) names.push_back(a.name);
+  return names;
+}
+
+}  // namespace
 
 void AddTrackCommand(CLI::App& app) {
   struct Args {
@@ -32,8 +41,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--algorithm", o.algorithm,
                   "apso (the paper's annealed PSO, six stages), classic-pso (six stages), or over all 45 "
                   "parameters at once: pso (annealed), pf (particle filter), apf (annealed particle filter), "
-                  "pa (parametric annealing)")
-      ->check(CLI::IsMember({"apso", "classic-pso", "pso", "pf", "apf", "pa"}))
+                  "pa (parametric annealing); pagmo2's peers (a build with -DSWARMCAP_WITH_PAGMO=ON): pagmo-pso, "
+                  "pagmo-cmaes (six stages), pagmo-pso-unstaged, pagmo-cmaes-unstaged")
+      ->check(CLI::IsMember(AlgorithmNameList()))
       ->capture_default_str();
   cmd->add_option("--likelihood", o.likelihood.type,
                   "robust (gated reprojection, ours) or epipolar (the paper's II.C)")

@@ -50,9 +50,12 @@ struct ExperimentOptions {
   int jobs = 0;                  // worker threads; 0: the hardware's cores
   std::vector<std::string> likelihoods = {"robust", "epipolar"};
   std::vector<std::string> trackers = {"paper", "swarmcap"};  // Tables II, V, VI, VII, Figs
-  // Table VII: compared with apso (an entry the tracker does not know is
-  // skipped and reported as unavailable, unless algorithms_strict).
-  std::vector<std::string> algorithms = {"pa", "apf", "pf", "pso", "classic-pso"};
+  // Table VII: compared with apso (an entry the tracker does not know, or
+  // this build cannot run (the pagmo peers without pagmo2), is skipped and
+  // reported as unavailable, unless algorithms_strict).
+  std::vector<std::string> algorithms = {"pa",        "apf",         "pf",
+                                         "pso",       "classic-pso", "pagmo-pso",
+                                         "pagmo-cmaes", "pagmo-pso-unstaged", "pagmo-cmaes-unstaged"};
   bool algorithms_strict = false;
   // Every stage's particle count is multiplied by this (rounded, at least
   // 2; iterations unchanged): < 1 only for tests and smoke runs. (0, 1].

@@ -16,6 +16,7 @@
 
 #include "swarmcap/optim/annealing.h"
 #include "swarmcap/optim/optimizer.h"
+#include "swarmcap/optim/test_objectives.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 
@@ -143,49 +144,11 @@ TEST(Annealing, SystematicResample) {
 
 // ---------------------------------------------------------------- the filters
 
-// Wraps a function; counts evaluations, checks thread ids.
-class FunctionObjective : public Objective {
- public:
-  explicit FunctionObjective(std::function<double(const Eigen::VectorXd&)> f) : f_(std::move(f)) {}
-  double Evaluate(const Eigen::VectorXd& x, int thread) override {
-    EXPECT_GE(thread, 0);
-    EXPECT_LT(thread, 8);
-    count_.fetch_add(1, std::memory_order_relaxed);
-    return f_(x);
-  }
-  long count() const { return count_.load(); }
-
- private:
-  std::function<double(const Eigen::VectorXd&)> f_;
-  std::atomic<long> count_{0};
-};
-
-double Sphere(const Eigen::VectorXd& x, const Eigen::VectorXd& opt) { return (x - opt).squaredNorm(); }
-
-double Rosenbrock(const Eigen::VectorXd& x) {
-  double f = 0.0;
-  for (Eigen::Index i = 0; i + 1 < x.size(); ++i) {
-    f += 100.0 * std::pow(x[i + 1] - x[i] * x[i], 2) + std::pow(1.0 - x[i], 2);
-  }
-  return f;
-}
-
-SearchSpace FullSpace(const Eigen::VectorXd& center, double sigma) {
-  SearchSpace s;
-  s.center = center;
-  for (int i = 0; i < center.size(); ++i) s.params.push_back(i);
-  s.sigma = Eigen::VectorXd::Constant(center.size(), sigma);
-  return s;
-}
-
-OptimizerOptions Options(int particles, int iterations, uint64_t seed = 7, int threads = 1) {
-  OptimizerOptions o;
-  o.particles = particles;
-  o.iterations = iterations;
-  o.seed = seed;
-  o.threads = threads;
-  return o;
-}
+using optim_testing::FullSpace;
+using optim_testing::FunctionObjective;
+using optim_testing::Options;
+using optim_testing::Rosenbrock;
+using optim_testing::Sphere;
 
 class Baseline : public ::testing::TestWithParam<std::string> {
  protected:

@@ -7,6 +7,9 @@
 #include "swarmcap/optim/apso.h"
 #include "swarmcap/optim/baselines.h"
 #include "swarmcap/util/error.h"
+#ifdef SWARMCAP_HAVE_PAGMO
+#include "swarmcap/optim/pagmo/pagmo_peers.h"
+#endif
 
 namespace swarmcap {
 
@@ -58,13 +61,33 @@ bool OptimizerOptions::IsValid(std::string* error) const {
   return true;
 }
 
+bool HavePagmo() {
+#ifdef SWARMCAP_HAVE_PAGMO
+  return true;
+#else
+  return false;
+#endif
+}
+
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name) {
   if (name == "apso") return std::make_unique<AnnealedPsoOptimizer>();
   if (name == "pso") return std::make_unique<ClassicPsoOptimizer>();
   if (name == "pf") return std::make_unique<ParticleFilterOptimizer>();
   if (name == "apf") return std::make_unique<AnnealedParticleFilterOptimizer>();
   if (name == "pa") return std::make_unique<ParametricAnnealingOptimizer>();
-  throw UsageError(fmt::format("unknown optimizer '{}' (expected apso, pso, pf, apf or pa)", name));
+  if (name == "pagmo-pso" || name == "pagmo-cmaes") {
+#ifdef SWARMCAP_HAVE_PAGMO
+    if (name == "pagmo-pso") return std::make_unique<PagmoPsoOptimizer>();
+    return std::make_unique<PagmoCmaesOptimizer>();
+#else
+    throw UsageError(fmt::format(
+        "optimizer '{}' needs pagmo2: this swarmcap was built without it (configure with "
+        "-DSWARMCAP_WITH_PAGMO=ON; Debian package libpagmo-dev)",
+        name));
+#endif
+  }
+  throw UsageError(fmt::format(
+      "unknown optimizer '{}' (expected apso, pso, pf, apf, pa, pagmo-pso or pagmo-cmaes)", name));
 }
 
 }  // namespace swarmcap

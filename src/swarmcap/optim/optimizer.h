@@ -106,7 +106,15 @@ class Optimizer {
 // (`iterations` layers of `particles`, survival rate 0.5); "pa": parametric
 // annealing (a Gaussian fitted per layer). The paper's baselines; they
 // return a weighted mean, "pf" and "apf" are stateful (Reset()). See
-// optim/baselines.h. Throws UsageError for an unknown name.
+// optim/baselines.h.
+// "pagmo-pso", "pagmo-cmaes": pagmo2's particle swarm and CMA-ES, the
+// outside peers (optim/pagmo/pagmo_peers.h); only in a build with
+// -DSWARMCAP_WITH_PAGMO=ON (HavePagmo()).
+// Throws UsageError for an unknown name, and for a pagmo name in a build
+// without pagmo2 (the message says how to build it).
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name);
+
+// Whether this build has the pagmo2 peers.
+bool HavePagmo();
 
 }  // namespace swarmcap

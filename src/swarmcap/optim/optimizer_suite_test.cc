@@ -11,67 +11,17 @@
 #include <gtest/gtest.h>
 
 #include "swarmcap/optim/optimizer.h"
+#include "swarmcap/optim/test_objectives.h"
 #include "swarmcap/util/error.h"
 
 namespace swarmcap {
 namespace {
 
-constexpr int kMaxThreads = 8;
-
-// Wraps a function; counts evaluations and records the thread ids seen.
-class FunctionObjective : public Objective {
- public:
-  explicit FunctionObjective(std::function<double(const Eigen::VectorXd&)> f) : f_(std::move(f)) {}
-  double Evaluate(const Eigen::VectorXd& x, int thread) override {
-    EXPECT_GE(thread, 0);
-    EXPECT_LT(thread, kMaxThreads);
-    count_.fetch_add(1, std::memory_order_relaxed);
-    int seen = max_thread_.load();
-    while (thread > seen && !max_thread_.compare_exchange_weak(seen, thread)) {
-    }
-    return f_(x);
-  }
-  long count() const { return count_.load(); }
-  int max_thread() const { return max_thread_.load(); }
-
- private:
-  std::function<double(const Eigen::VectorXd&)> f_;
-  std::atomic<long> count_{0};
-  std::atomic<int> max_thread_{-1};
-};
-
-double Sphere(const Eigen::VectorXd& x, const Eigen::VectorXd& opt) { return (x - opt).squaredNorm(); }
-
-double Rosenbrock(const Eigen::VectorXd& x) {
-  double f = 0.0;
-  for (Eigen::Index i = 0; i + 1 < x.size(); ++i) {
-    f += 100.0 * std::pow(x[i + 1] - x[i] * x[i], 2) + std::pow(1.0 - x[i], 2);
-  }
-  return f;
-}
-
-std::vector<int> Iota(int n) {
-  std::vector<int> v(n);
-  for (int i = 0; i < n; ++i) v[i] = i;
-  return v;
-}
-
-SearchSpace FullSpace(const Eigen::VectorXd& center, double sigma) {
-  SearchSpace s;
-  s.center = center;
-  s.params = Iota(static_cast<int>(center.size()));
-  s.sigma = Eigen::VectorXd::Constant(center.size(), sigma);
-  return s;
-}
-
-OptimizerOptions Options(int particles, int iterations, uint64_t seed = 7, int threads = 1) {
-  OptimizerOptions o;
-  o.particles = particles;
-  o.iterations = iterations;
-  o.seed = seed;
-  o.threads = threads;
-  return o;
-}
+using optim_testing::FullSpace;
+using optim_testing::FunctionObjective;
+using optim_testing::Options;
+using optim_testing::Rosenbrock;
+using optim_testing::Sphere;
 
 class OptimizerSuite : public ::testing::TestWithParam<std::string> {
  protected:
@@ -270,6 +220,19 @@ INSTANTIATE_TEST_SUITE_P(AllOptimizers, OptimizerSuite, ::testing::Values("apso"
 TEST(MakeOptimizer, UnknownNameIsUsageError) {
   EXPECT_THROW(MakeOptimizer("cmaes"), UsageError);
   EXPECT_THROW(MakeOptimizer(""), UsageError);
+}
+
+// Without pagmo2 the peers' names are known but say how to get them.
+TEST(MakeOptimizer, PagmoNamesWithoutPagmo) {
+  if (HavePagmo()) GTEST_SKIP() << "built with pagmo2 (optim/pagmo/pagmo_peers_test.cc covers it)";
+  for (const char* name : {"pagmo-pso", "pagmo-cmaes"}) {
+    try {
+      MakeOptimizer(name);
+      ADD_FAILURE() << name << " made without pagmo2";
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("SWARMCAP_WITH_PAGMO"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(OptimizerOptions, IsValid) {

@@ -23,14 +23,51 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+const std::vector<TrackerAlgorithm>& TrackerAlgorithms() {
+  // name, optimizer, staged, unstaged iterations, keeps particles
+  static const std::vector<TrackerAlgorithm> kAlgorithms = {
+      {"apso", "apso", true, 10, false},
+      {"classic-pso", "pso", true, 10, false},
+      {"pso", "apso", false, 10, false},
+      {"pf", "pf", false, 1, true},
+      {"apf", "apf", false, 5, true},
+      {"pa", "pa", false, 5, false},
+      {"pagmo-pso", "pagmo-pso", true, 10, false},
+      {"pagmo-cmaes", "pagmo-cmaes", true, 10, false},
+      {"pagmo-pso-unstaged", "pagmo-pso", false, 10, false},
+      {"pagmo-cmaes-unstaged", "pagmo-cmaes", false, 10, false},
+  };
+  return kAlgorithms;
+}
+
+const TrackerAlgorithm* FindTrackerAlgorithm(const std::string& name) {
+  for (const TrackerAlgorithm& a : TrackerAlgorithms()) {
+    if (name == a.name) return &a;
+  }
+  return nullptr;
+}
+
+std::string TrackerAlgorithmNames() {
+  std::string names;
+  for (const TrackerAlgorithm& a : TrackerAlgorithms()) names += (names.empty() ? "" : ", ") + std::string(a.name);
+  return names;
+}
+
+bool TrackerAlgorithmAvailable(const TrackerAlgorithm& algorithm) {
+  return std::string(algorithm.optimizer).rfind("pagmo-", 0) != 0 || HavePagmo();
+}
+
 bool TrackerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
     return false;
   };
-  if (algorithm != "apso" && algorithm != "classic-pso" && algorithm != "pso" && algorithm != "pf" &&
-      algorithm != "apf" && algorithm != "pa") {
-    return fail("algorithm must be apso, classic-pso, pso, pf, apf or pa, got '" + algorithm + "'");
+  const TrackerAlgorithm* a = FindTrackerAlgorithm(algorithm);
+  if (a == nullptr) return fail("algorithm must be one of " + TrackerAlgorithmNames() + ", got '" + algorithm + "'");
+  if (!TrackerAlgorithmAvailable(*a)) {
+    return fail("algorithm '" + algorithm +
+                "' needs pagmo2: this swarmcap was built without it (configure with -DSWARMCAP_WITH_PAGMO=ON; "
+                "Debian package libpagmo-dev)");
   }
   std::string sub;
   if (!likelihood.IsValid(&sub)) return fail("likelihood: " + sub);
@@ -94,23 +131,19 @@ StageBudgets TrackerOptions::Budgets() const {
   return b;
 }
 
-bool TrackerOptions::Staged() const { return algorithm == "apso" || algorithm == "classic-pso"; }
+bool TrackerOptions::Staged() const { return FindTrackerAlgorithm(algorithm)->staged; }
 
 StageBudget TrackerOptions::UnstagedBudget() const {
   long total = 0;
   for (const StageBudget& b : Budgets()) total += b.evaluations();
-  const int iters = algorithm == "pf" ? 1 : (algorithm == "pso" ? 10 : 5);
+  const int iters = FindTrackerAlgorithm(algorithm)->unstaged_iterations;
   StageBudget b{static_cast<int>(std::max(1L, total / iters)), iters};
   if (particles[0] > 0) b.particles = particles[0];
   if (iterations[0] > 0) b.iterations = iterations[0];
   return b;
 }
 
-std::string TrackerOptions::OptimizerName() const {
-  if (algorithm == "classic-pso") return "pso";
-  if (algorithm == "pso") return "apso";
-  return algorithm;
-}
+std::string TrackerOptions::OptimizerName() const { return FindTrackerAlgorithm(algorithm)->optimizer; }
 
 double TrackerOptions::P0Scale(double fps) const {
   if (p0_scale > 0.0) return p0_scale;
@@ -393,7 +426,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     FrameEstimate est = tracker.TrackFrame(take.detections, f, center);
     // Not for the filters: their particle set carries between frames, and
     // extra sweeps would advance it.
-    if (options.recovery_sweeps > 0 && f > 0 && options.algorithm != "pf" && options.algorithm != "apf") {
+    if (options.recovery_sweeps > 0 && f > 0 && !FindTrackerAlgorithm(options.algorithm)->keeps_particles) {
       // The reference: the lowest cost of the last kRecoveryWindow frames.
       double reference = out.frames.back().fitness;
       for (int k = std::max(0, f - kRecoveryWindow); k < f; ++k) reference = std::min(reference, out.frames[k].fitness);

@@ -64,18 +64,46 @@ inline constexpr std::array<const char*, kNumPartitions> kStageNames = {
 // or "all" for the one stage of an unstaged algorithm.
 inline const char* StageName(int num_stages, int stage) { return num_stages == 1 ? "all" : kStageNames[stage]; }
 
+// A search the tracker can run (TrackerOptions::algorithm).
+struct TrackerAlgorithm {
+  const char* name;       // what --algorithm takes
+  const char* optimizer;  // the MakeOptimizer() name behind it
+  bool staged;            // the six stages, or one stage over all 45 parameters
+  // An unstaged algorithm's split of the configuration's budget: this many
+  // iterations (layers, generations) of budget / iterations particles.
+  int unstaged_iterations;
+  // Keeps a particle set from frame to frame (pf, apf): no recovery sweeps,
+  // which would advance it.
+  bool keeps_particles;
+};
+
+// Every algorithm, in the order `--algorithm` lists them:
+//   "apso"         the paper's annealed PSO in six stages (the default)
+//   "classic-pso"  classic global-best PSO in the same six stages
+//   "pso"          the annealed PSO over all 45 parameters at once (what
+//                  the partitioning buys)
+//   "pf", "apf", "pa"  the particle filter, annealed particle filter and
+//                  parametric annealing (optim/baselines.h) over all 45
+//                  parameters at once
+//   "pagmo-pso", "pagmo-cmaes"  pagmo2's particle swarm and CMA-ES in the
+//                  six stages (optim/pagmo/pagmo_peers.h; a build with
+//                  -DSWARMCAP_WITH_PAGMO=ON, see HavePagmo())
+//   "pagmo-pso-unstaged", "pagmo-cmaes-unstaged"  the same over all 45
+//                  parameters at once
+// The unstaged ones spend the configuration's whole budget (4300
+// evaluations per frame for base) in one stage: pso and the pagmo peers as
+// 10 iterations (pagmo-cmaes then re-splits it into its own generations),
+// apf and pa as 5 layers, pf as one population (UnstagedBudget()).
+const std::vector<TrackerAlgorithm>& TrackerAlgorithms();
+// The entry named `name`, or null.
+const TrackerAlgorithm* FindTrackerAlgorithm(const std::string& name);
+// "apso, classic-pso, ..." (every name, available or not).
+std::string TrackerAlgorithmNames();
+// Whether this build can run it (the pagmo ones need pagmo2).
+bool TrackerAlgorithmAvailable(const TrackerAlgorithm& algorithm);
+
 struct TrackerOptions {
-  // The search (issue 5's baselines share the tracker):
-  //   "apso"         the paper's annealed PSO in six stages (the default)
-  //   "classic-pso"  classic global-best PSO in the same six stages
-  //   "pso"          the annealed PSO over all 45 parameters at once (what
-  //                  the partitioning buys)
-  //   "pf", "apf", "pa"  the particle filter, annealed particle filter and
-  //                  parametric annealing (optim/baselines.h) over all 45
-  //                  parameters at once
-  // The unstaged ones spend the configuration's whole budget (4300
-  // evaluations per frame for base) in one stage: pso as 10 iterations,
-  // apf and pa as 5 layers, pf as one population (UnstagedBudget()).
+  // The search: a name of TrackerAlgorithms() that this build can run.
   std::string algorithm = "apso";
   LikelihoodOptions likelihood;    // "robust" (ours) or "epipolar" (the paper's)
   std::string config = "base";     // a preset of presets.h
@@ -156,7 +184,8 @@ struct TrackerOptions {
   bool IsValid(std::string* error) const;
   // The preset's budgets with the overrides applied (the options must be valid).
   StageBudgets Budgets() const;
-  // Whether the algorithm searches the six stages (apso, classic-pso).
+  // Whether the algorithm searches the six stages (apso, classic-pso,
+  // pagmo-pso, pagmo-cmaes).
   bool Staged() const;
   // The one stage's budget of an unstaged algorithm: the total of
   // Budgets() split as described at `algorithm`; particles[0] and

@@ -408,6 +408,43 @@ TEST(Tracker, UnstagedAlgorithmsSpendTheSameBudgetInOneStage) {
   EXPECT_FALSE(o.IsValid(nullptr));
 }
 
+// pagmo2's peers run through the same tracker: staged in the six stages
+// with the configuration's budgets, unstaged in one stage of 4300; they
+// follow a short clean walk. Without pagmo2 their names are refused with
+// a reason.
+TEST(Tracker, PagmoPeersRunStagedAndUnstaged) {
+  for (const char* algorithm : {"pagmo-pso", "pagmo-cmaes", "pagmo-pso-unstaged", "pagmo-cmaes-unstaged"}) {
+    SCOPED_TRACE(algorithm);
+    const TrackerAlgorithm* a = FindTrackerAlgorithm(algorithm);
+    ASSERT_NE(a, nullptr);
+    TrackerOptions o;
+    o.algorithm = algorithm;
+    o.recovery_sweeps = 0;
+    std::string error;
+    if (!HavePagmo()) {
+      EXPECT_FALSE(TrackerAlgorithmAvailable(*a));
+      EXPECT_FALSE(o.IsValid(&error));
+      EXPECT_NE(error.find("SWARMCAP_WITH_PAGMO"), std::string::npos) << error;
+      continue;
+    }
+    ASSERT_TRUE(o.IsValid(&error)) << error;
+    const bool staged = std::string(algorithm).find("unstaged") == std::string::npos;
+    EXPECT_EQ(o.Staged(), staged);
+    const auto fx = MakeFixture("builtin:walk", 0.12);
+    const TrackResult r = TrackTake(fx->take, *fx->model, o);
+    EXPECT_EQ(r.num_stages, staged ? kNumPartitions : 1);
+    const EvalResult e = Evaluate(*fx->take.truth, r.markers);
+    EXPECT_GE(e.mmta_pct, staged ? 95.0 : 75.0);
+    EXPECT_LT(e.mean_mm, staged ? 25.0 : 60.0);
+    for (const FrameEstimate& f : r.frames) {
+      // The budget (4300; cmaes: lambda divides every stage's 800 and the
+      // unstaged 4300) + the refined pose's evaluation.
+      EXPECT_EQ(f.evaluations, 4301) << "frame " << f.frame;
+      EXPECT_TRUE(f.q.allFinite());
+    }
+  }
+}
+
 // A frame whose cost jumps gets the recovery's extra sweeps, which run from
 // the previous estimate and are counted; the result is never worse than
 // without them.
