@@ -79,6 +79,8 @@ void AddExperimentCommand(CLI::App& app) {
       ->capture_default_str();
   paper->add_option("--figure-runs", o.figure_runs, "seeds per cell of Figs 3-5 (at most --runs)")
       ->capture_default_str();
+  paper->add_option("--peer-runs", o.peer_runs, "seeds of the pagmo peers in Table VII (at most --runs)")
+      ->capture_default_str();
   paper->add_flag("--quick", o.quick, "1 run, 10 frames per take (CI; a few minutes)");
   paper->add_option("--frames", o.frames, "frames at 25 fps tracked per take (without --quick)")
       ->capture_default_str();
@@ -116,17 +118,19 @@ void AddExperimentCommand(CLI::App& app) {
       const ExperimentPlan plan = MakePaperPlan(opt);
       // CPU time per tracked frame measured on one free core of the
       // development machine (base budget, 100-frame takes): the six-stage
-      // apso ~20 ms, the 45-parameter baselines ~32 ms.
+      // apso ~20 ms, the other algorithms ~32 ms, but pagmo-cmaes-unstaged
+      // ~340 ms (pagmo's O(n^3) sampling at n = 45).
       long frames = 0;
       double seconds = 0.0;
       for (const PlanJob& j : plan.jobs) {
         const int n = plan.takes[j.take].synth.frame_end;
         frames += n;
-        seconds += n * (j.variant.algorithm == "apso" ? 0.020 : 0.032) * opt.budget_fraction;
+        const std::string& alg = j.variant.algorithm;
+        seconds += n * (alg == "apso" ? 0.020 : alg == "pagmo-cmaes-unstaged" ? 0.340 : 0.032) * opt.budget_fraction;
       }
       const int workers = opt.jobs > 0 ? opt.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
       fmt::print("experiment paper (plan only): {} actions found of 6, {} takes, {} jobs, {} tracked frames; about "
-                 "{:.0f} min on {} free cores (apso ~20 ms, baselines ~32 ms per frame)\n",
+                 "{:.0f} min on {} free cores (apso ~20 ms, pagmo-cmaes-unstaged ~340 ms, the others ~32 ms per frame)\n",
                  plan.clips.NumFound(), plan.takes.size(), plan.jobs.size(), frames, seconds / workers / 60.0,
                  workers);
       for (const ClipChoice& c : plan.clips.actions) {

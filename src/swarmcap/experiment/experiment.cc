@@ -41,6 +41,7 @@ bool ExperimentOptions::IsValid(std::string* error) const {
   if (runs < 1) return fail("--runs must be >= 1, got " + std::to_string(runs));
   if (table5_runs < 1) return fail("table5_runs must be >= 1");
   if (figure_runs < 1) return fail("--figure-runs must be >= 1, got " + std::to_string(figure_runs));
+  if (peer_runs < 1) return fail("--peer-runs must be >= 1, got " + std::to_string(peer_runs));
   if (frames < 2) return fail("--frames must be >= 2, got " + std::to_string(frames));
   if (quick_frames < 2) return fail("quick_frames must be >= 2");
   if (jobs < 0) return fail("--jobs must be >= 1 (or 0 for every core), got " + std::to_string(jobs));
@@ -67,6 +68,10 @@ std::string TakeSetting::Key() const {
 }
 
 std::string TrackVariant::Key() const { return tracker + "/" + algorithm + "/" + likelihood + "/" + config; }
+
+int ExperimentPlan::RunsOf(const std::string& algorithm) const {
+  return algorithm.rfind("pagmo-", 0) == 0 ? peer_runs : runs;
+}
 
 int ExperimentPlan::FindTake(const std::string& action, const TakeSetting& setting) const {
   auto it = take_index_.find(action + "|" + setting.Key());
@@ -103,6 +108,7 @@ ExperimentPlan MakePaperPlan(const ExperimentOptions& options, ClipDiscovery cli
   plan.runs = options.EffectiveRuns();
   plan.table5_runs = std::min(options.table5_runs, plan.runs);
   plan.figure_runs = std::min(options.figure_runs, plan.runs);
+  plan.peer_runs = std::min(options.peer_runs, plan.runs);
   plan.frames = options.EffectiveFrames();
   plan.frames_12fps = std::max(2, static_cast<int>(std::lround(plan.frames * 12.0 / 25.0)));
   plan.trackers = options.trackers;
@@ -200,7 +206,7 @@ ExperimentPlan MakePaperPlan(const ExperimentOptions& options, ClipDiscovery cli
     for (const std::string& lik : options.likelihoods) {
       for (const std::string& tr : plan.trackers) {
         for (const std::string& alg : plan.algorithms) {  // Tables II (apso), VI, VII
-          for (int r = 1; r <= plan.runs; ++r) add_job(t2, {tr, alg, lik, "base"}, r);
+          for (int r = 1; r <= plan.RunsOf(alg); ++r) add_job(t2, {tr, alg, lik, "base"}, r);
         }
       }
       for (const std::string& cfg : plan.configs) {  // Table IV

@@ -44,6 +44,11 @@ struct ExperimentOptions {
   int runs = 5;                  // seeds 1..runs for Tables II, IV and VII; >= 1
   int table5_runs = 3;           // Table V uses min(this, runs) seeds (the paper's 3)
   int figure_runs = 1;           // Figs 3-5 use min(this, runs) seeds
+  // The pagmo peers (pagmo-*) of Table VII use min(this, runs) seeds: they
+  // cost more per frame than apso (pagmo-cmaes-unstaged about 8x, its
+  // O(n^3) sampling at n = 45), and 5 seeds of all four would double the
+  // full run. >= 1.
+  int peer_runs = 2;
   bool quick = false;            // 1 run, `quick_frames` frames (CI)
   int frames = 100;              // frames at 25 fps per take; >= 2
   int quick_frames = 10;         // frames with quick; >= 2
@@ -122,7 +127,7 @@ struct FigureSpec {
 struct ExperimentPlan {
   ExperimentOptions options;
   ClipDiscovery clips;
-  int runs = 1, table5_runs = 1, figure_runs = 1, frames = 0, frames_12fps = 0;
+  int runs = 1, table5_runs = 1, figure_runs = 1, peer_runs = 1, frames = 0, frames_12fps = 0;
   std::vector<std::string> trackers;          // in use
   std::vector<std::string> algorithms;        // Table VII, apso first
   std::vector<std::string> unavailable;       // "NAME: why" (not run)
@@ -134,6 +139,8 @@ struct ExperimentPlan {
 
   // -1 when absent.
   int FindTake(const std::string& action, const TakeSetting& setting) const;
+  // The seeds Table VII runs `algorithm` with: peer_runs for a pagmo peer, else runs.
+  int RunsOf(const std::string& algorithm) const;
   int FindJob(int take, const TrackVariant& variant, uint64_t seed) const;
 
   std::map<std::string, int> take_index_, job_index_;

@@ -14,6 +14,7 @@
 
 #include "swarmcap/experiment/clips.h"
 #include "swarmcap/experiment/paper_numbers.h"
+#include "swarmcap/optim/optimizer.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
 
@@ -195,6 +196,23 @@ TEST(MakePaperPlan, SharesJobsBetweenTablesAndCoversEverySetting) {
   EXPECT_EQ(ours.tracker.algorithm, "pf");
   EXPECT_EQ(ours.tracker.threads, 1);
   EXPECT_LT(p.FindJob(t2, {"swarmcap", "apso", "robust", "config1"}, 1), 0);  // Table IV: paper's only
+  // The pagmo peers run peer_runs seeds (in a build with pagmo2; without,
+  // they are reported as unavailable and not run).
+  o.algorithms = {"pf", "pagmo-pso"};
+  o.peer_runs = 2;
+  const ExperimentPlan with_peer = MakePaperPlan(o);
+  EXPECT_EQ(with_peer.RunsOf("pagmo-pso"), 2);
+  EXPECT_EQ(with_peer.RunsOf("pf"), 3);
+  if (HavePagmo()) {
+    EXPECT_GE(with_peer.FindJob(t2, {"paper", "pagmo-pso", "robust", "base"}, 2), 0);
+    EXPECT_LT(with_peer.FindJob(t2, {"paper", "pagmo-pso", "robust", "base"}, 3), 0);
+    EXPECT_EQ(with_peer.jobs.size(), p.jobs.size() + 2u * 2u * 2u);  // likelihoods x trackers x 2 seeds
+  } else {
+    ASSERT_EQ(with_peer.unavailable.size(), 1u);
+    EXPECT_NE(with_peer.unavailable[0].find("SWARMCAP_WITH_PAGMO"), std::string::npos);
+    EXPECT_EQ(with_peer.jobs.size(), p.jobs.size());
+  }
+  o.algorithms = {"pf"};
   // Quick: one run, ten frames.
   o.quick = true;
   const ExperimentPlan q = MakePaperPlan(o);

@@ -287,7 +287,8 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
       "ring, truth = the source markers, first {} frames at 25 fps ({} at 12 fps, the same time span), synthesis seed {}; DR / FP / noise per table below "
       "(Tables II-IV, VI, VII: DR 1, FP 0, no noise).\n"
       "- Tracking: init at the truth (oracle fit of frame 0), one thread per job, {} jobs on {} workers; tracker "
-      "seeds 1..{} (Tables II, IV, VII), 1..{} (Table V), 1..{} (Figs 3-5); cells are means over those seeds.\n"
+      "seeds 1..{} (Tables II, IV, VII), 1..{} (Table VII's pagmo peers), 1..{} (Table V), 1..{} (Figs 3-5); cells "
+      "are means over those seeds.\n"
       "- Trackers: **paper** = `TrackerOptions::Paper()` (zero-velocity motion model, every particle sampled, no "
       "point prior, no refinement, no recovery: the paper's tracker); **swarmcap** = `TrackerOptions{{}}` "
       "(constant-velocity prediction at half the last velocity, particle 0 at the centre, triangulated-point "
@@ -296,7 +297,7 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
       "- Likelihoods: {}. Budgets: the presets of Tables I/III{}.\n"
       "- Wall time: {} for {} takes and {} jobs ({} failed).\n",
       plan.clips.source, plan.frames, plan.frames_12fps, opt.synth_seed, plan.jobs.size(), results.workers,
-      plan.runs, plan.table5_runs, plan.figure_runs,
+      plan.runs, plan.peer_runs, plan.table5_runs, plan.figure_runs,
       std::find(plan.trackers.begin(), plan.trackers.end(), "paper") != plan.trackers.end() ? "paper's"
                                                                                              : plan.trackers.front(),
       fmt::format("{}", [&] {
@@ -521,12 +522,15 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
     std::string csv = "action,tracker,likelihood,algorithm," + std::string(kCellCsvHeader) +
                       ",evaluations_per_frame,paper_mean_mm\n";
     md << "## Table VII: apso against the other optimizers (base budget, 25 fps), mean error mu\n\n";
-    md << "Every algorithm gets the base configuration's evaluations per frame (last rows); apso runs the six "
-          "stages, the others search all 45 parameters at once (see `swarmcap track --algorithm`).\n\n";
+    md << "Every algorithm gets the base configuration's evaluations per frame (last rows). apso, classic-pso, "
+          "pagmo-pso and pagmo-cmaes run the six stages; pso, pf, apf, pa and the *-unstaged ones search all 45 "
+          "parameters at once (see `swarmcap track --algorithm`). The pagmo peers run " +
+              std::to_string(plan.peer_runs) + " seed(s) (`--peer-runs`), the others " + std::to_string(plan.runs) +
+              ".\n\n";
     std::map<std::string, std::map<std::string, double>> mean_mu;  // tr/lik -> alg -> mu
     for (const std::string& tr : plan.trackers) {
       for (const std::string& lik : liks) {
-        md << fmt::format("**{}, {} likelihood** ({} seed(s))\n\n", TrackerLabel(tr), lik, plan.runs);
+        md << fmt::format("**{}, {} likelihood**\n\n", TrackerLabel(tr), lik);
         md << "| motion |";
         std::string sep = "|---|";
         for (const std::string& alg : plan.algorithms) {
@@ -538,7 +542,7 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
         for (const std::string& a : actions) {
           md << "| " << a << " |";
           for (const std::string& alg : plan.algorithms) {
-            const Cell c = agg.Get(a, plan.table2, {tr, alg, lik, "base"}, plan.runs);
+            const Cell c = agg.Get(a, plan.table2, {tr, alg, lik, "base"}, plan.RunsOf(alg));
             by_alg[alg].push_back(c);
             const PaperComparison* p = FindPaperRow(PaperTable7(), a);
             double paper = kEvalNaN;
@@ -613,7 +617,7 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
       for (const std::string& tr : plan.trackers) {
         for (const std::string& lik : liks) {
           for (const std::string& alg : plan.algorithms) {
-            const Cell c = agg.Get(a, plan.table2, {tr, alg, lik, "base"}, plan.runs);
+            const Cell c = agg.Get(a, plan.table2, {tr, alg, lik, "base"}, plan.RunsOf(alg));
             for (size_t f = 0; f < c.frame_mean_mm.size(); ++f) {
               fcsv += fmt::format("{},{},{},{},{}\n", tr, lik, alg, f, Num(c.frame_mean_mm[f], 3));
             }
@@ -701,6 +705,7 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
     j["runs"] = plan.runs;
     j["table5_runs"] = plan.table5_runs;
     j["figure_runs"] = plan.figure_runs;
+    j["peer_runs"] = plan.peer_runs;
     j["likelihoods"] = liks;
     j["trackers"] = plan.trackers;
     j["algorithms"] = plan.algorithms;
