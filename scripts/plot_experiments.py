@@ -108,7 +108,10 @@ def plot_action(d, name, out):
             pts = sorted((int(r["frame"]), value(r["mean_mm"])) for r in rows
                          if r["tracker"] == tracker and r["likelihood"] == lik and r["algorithm"] == alg)
             if pts:
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], label=alg, lw=1.2)
+                # Dashed: the algorithms searching all 45 parameters at once.
+                unstaged = alg in ("pso", "pf", "apf", "pa") or alg.endswith("-unstaged")
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], label=alg, lw=1.2,
+                        ls="--" if unstaged else "-")
         ax.set_title("%s tracker, %s" % (tracker, lik))
         ax.set_xlabel("frame")
         ax.set_ylabel("mean error (mm)")

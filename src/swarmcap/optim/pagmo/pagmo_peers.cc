@@ -158,7 +158,7 @@ OptimizerSummary Run(Objective& objective, const SearchSpace& space, const Optim
   for (long e = 0; e < summary.evaluations; ++e) {
     running = std::min(running, s->costs[e]);
     const long done = e + 1;
-    if (done >= size && (done - size) % size == 0) {
+    if (done % size == 0) {
       summary.best_cost_per_iteration.push_back(running);
       recorded = done;
     }
