@@ -70,7 +70,8 @@ std::string TakeSetting::Key() const {
 std::string TrackVariant::Key() const { return tracker + "/" + algorithm + "/" + likelihood + "/" + config; }
 
 int ExperimentPlan::RunsOf(const std::string& algorithm) const {
-  return algorithm.rfind("pagmo-", 0) == 0 ? peer_runs : runs;
+  const TrackerAlgorithm* a = FindTrackerAlgorithm(algorithm);
+  return a != nullptr && a->needs_pagmo ? peer_runs : runs;
 }
 
 int ExperimentPlan::FindTake(const std::string& action, const TakeSetting& setting) const {

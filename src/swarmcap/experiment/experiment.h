@@ -139,7 +139,8 @@ struct ExperimentPlan {
 
   // -1 when absent.
   int FindTake(const std::string& action, const TakeSetting& setting) const;
-  // The seeds Table VII runs `algorithm` with: peer_runs for a pagmo peer, else runs.
+  // The seeds Table VII runs `algorithm` with: peer_runs for a pagmo peer
+  // (TrackerAlgorithm::needs_pagmo), else runs.
   int RunsOf(const std::string& algorithm) const;
   int FindJob(int take, const TrackVariant& variant, uint64_t seed) const;
 

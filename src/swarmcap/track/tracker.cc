@@ -24,18 +24,18 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 const std::vector<TrackerAlgorithm>& TrackerAlgorithms() {
-  // name, optimizer, staged, unstaged iterations, keeps particles
+  // name, optimizer, staged, unstaged iterations, keeps particles, needs pagmo
   static const std::vector<TrackerAlgorithm> kAlgorithms = {
-      {"apso", "apso", true, 10, false},
-      {"classic-pso", "pso", true, 10, false},
-      {"pso", "apso", false, 10, false},
-      {"pf", "pf", false, 1, true},
-      {"apf", "apf", false, 5, true},
-      {"pa", "pa", false, 5, false},
-      {"pagmo-pso", "pagmo-pso", true, 10, false},
-      {"pagmo-cmaes", "pagmo-cmaes", true, 10, false},
-      {"pagmo-pso-unstaged", "pagmo-pso", false, 10, false},
-      {"pagmo-cmaes-unstaged", "pagmo-cmaes", false, 10, false},
+      {"apso", "apso", true, 10, false, false},
+      {"classic-pso", "pso", true, 10, false, false},
+      {"pso", "apso", false, 10, false, false},
+      {"pf", "pf", false, 1, true, false},
+      {"apf", "apf", false, 5, true, false},
+      {"pa", "pa", false, 5, false, false},
+      {"pagmo-pso", "pagmo-pso", true, 10, false, true},
+      {"pagmo-cmaes", "pagmo-cmaes", true, 10, false, true},
+      {"pagmo-pso-unstaged", "pagmo-pso", false, 10, false, true},
+      {"pagmo-cmaes-unstaged", "pagmo-cmaes", false, 10, false, true},
   };
   return kAlgorithms;
 }
@@ -54,7 +54,7 @@ std::string TrackerAlgorithmNames() {
 }
 
 bool TrackerAlgorithmAvailable(const TrackerAlgorithm& algorithm) {
-  return std::string(algorithm.optimizer).rfind("pagmo-", 0) != 0 || HavePagmo();
+  return !algorithm.needs_pagmo || HavePagmo();
 }
 
 bool TrackerOptions::IsValid(std::string* error) const {

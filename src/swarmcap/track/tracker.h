@@ -75,6 +75,8 @@ struct TrackerAlgorithm {
   // Keeps a particle set from frame to frame (pf, apf): no recovery sweeps,
   // which would advance it.
   bool keeps_particles;
+  // An outside peer through pagmo2: only in a build with it (HavePagmo()).
+  bool needs_pagmo;
 };
 
 // Every algorithm, in the order `--algorithm` lists them:
