@@ -116,21 +116,21 @@ void AddExperimentCommand(CLI::App& app) {
     if (!opt.IsValid(&error)) throw UsageError("experiment paper: " + error);
     if (a->plan_only) {
       const ExperimentPlan plan = MakePaperPlan(opt);
-      // CPU time per tracked frame measured on one free core of the
-      // development machine (base budget, 100-frame takes): the six-stage
-      // apso ~20 ms, the other algorithms ~32 ms, but pagmo-cmaes-unstaged
-      // ~340 ms (pagmo's O(n^3) sampling at n = 45).
+      // Time per tracked frame measured in the full run on the 2-core
+      // development machine, two jobs at once (Table VII's ms/frame,
+      // 2026-12-15): apso ~16 ms, the others ~22 ms, pagmo-cmaes-unstaged
+      // ~127 ms (pagmo's O(n^3) sampling at n = 45).
       long frames = 0;
       double seconds = 0.0;
       for (const PlanJob& j : plan.jobs) {
         const int n = plan.takes[j.take].synth.frame_end;
         frames += n;
         const std::string& alg = j.variant.algorithm;
-        seconds += n * (alg == "apso" ? 0.020 : alg == "pagmo-cmaes-unstaged" ? 0.340 : 0.032) * opt.budget_fraction;
+        seconds += n * (alg == "apso" ? 0.016 : alg == "pagmo-cmaes-unstaged" ? 0.127 : 0.022) * opt.budget_fraction;
       }
       const int workers = opt.jobs > 0 ? opt.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
       fmt::print("experiment paper (plan only): {} actions found of 6, {} takes, {} jobs, {} tracked frames; about "
-                 "{:.0f} min on {} free cores (apso ~20 ms, pagmo-cmaes-unstaged ~340 ms, the others ~32 ms per frame)\n",
+                 "{:.0f} min on {} free cores (apso ~16 ms, pagmo-cmaes-unstaged ~127 ms, the others ~22 ms per frame)\n",
                  plan.clips.NumFound(), plan.takes.size(), plan.jobs.size(), frames, seconds / workers / 60.0,
                  workers);
       for (const ClipChoice& c : plan.clips.actions) {

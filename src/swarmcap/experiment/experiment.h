@@ -44,11 +44,11 @@ struct ExperimentOptions {
   int runs = 5;                  // seeds 1..runs for Tables II, IV and VII; >= 1
   int table5_runs = 3;           // Table V uses min(this, runs) seeds (the paper's 3)
   int figure_runs = 1;           // Figs 3-5 use min(this, runs) seeds
-  // The pagmo peers (pagmo-*) of Table VII use min(this, runs) seeds: they
-  // cost more per frame than apso (pagmo-cmaes-unstaged about 8x, its
-  // O(n^3) sampling at n = 45), and 5 seeds of all four would double the
-  // full run. >= 1.
-  int peer_runs = 2;
+  // The pagmo peers (pagmo-*) of Table VII use min(this, runs) seeds. By
+  // default as many as the others; fewer saves time, since they cost more
+  // per frame than apso (pagmo-cmaes-unstaged about 8x, pagmo's O(n^3)
+  // sampling at n = 45). >= 1.
+  int peer_runs = 5;
   bool quick = false;            // 1 run, `quick_frames` frames (CI)
   int frames = 100;              // frames at 25 fps per take; >= 2
   int quick_frames = 10;         // frames with quick; >= 2
