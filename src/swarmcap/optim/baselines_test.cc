@@ -323,18 +323,14 @@ TEST_P(Baseline, SubsetSearchLeavesOtherParamsAtCenter) {
 // NaN costs get no weight; an objective that throws makes Minimize() throw,
 // and a stateful filter then starts afresh.
 TEST_P(Baseline, NanCostsAndExceptions) {
-  FunctionObjective nan_right(
-      [](const Eigen::VectorXd& x) { return x[0] > 0.0 ? kNan : x.squaredNorm() + 1.0; });
+  FunctionObjective nan_right(optim_testing::NanRightOfZero);
   const OptimizerSummary s =
       Make()->Minimize(nan_right, FullSpace(Eigen::VectorXd::Zero(2), 0.3), Options(20, 5, 1));
   EXPECT_LE(s.best[0], 0.0);
   EXPECT_TRUE(std::isfinite(s.best_cost));
 
   FunctionObjective sphere([](const Eigen::VectorXd& x) { return x.squaredNorm(); });
-  FunctionObjective thrower([](const Eigen::VectorXd& x) -> double {
-    if (x[0] > 0.2) throw InputError("f", 1, "x", "too far");
-    return x.squaredNorm();
-  });
+  FunctionObjective thrower(optim_testing::ThrowsBeyondPointTwo);
   const SearchSpace space = FullSpace(Eigen::VectorXd::Zero(2), 0.3);
   auto optimizer = Make();
   optimizer->Minimize(sphere, space, Options(20, 3, 1, 2));

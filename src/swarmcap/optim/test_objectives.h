@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <utility>
 
 #include <gtest/gtest.h>
 
 #include "swarmcap/optim/optimizer.h"
+#include "swarmcap/util/error.h"
 
 namespace swarmcap::optim_testing {
 
@@ -66,6 +68,30 @@ inline OptimizerOptions Options(int particles, int iterations, uint64_t seed = 7
   o.seed = seed;
   o.threads = threads;
   return o;
+}
+
+// NaN for x[0] > 0, else |x|^2 + 1.
+inline double NanRightOfZero(const Eigen::VectorXd& x) {
+  return x[0] > 0.0 ? std::numeric_limits<double>::quiet_NaN() : x.squaredNorm() + 1.0;
+}
+
+// Throws InputError for x[0] > 0.2, else |x|^2.
+inline double ThrowsBeyondPointTwo(const Eigen::VectorXd& x) {
+  if (x[0] > 0.2) throw InputError("f", 1, "x", "too far");
+  return x.squaredNorm();
+}
+
+// NaN costs never win (20 x 5 from 0 with sd 0.3 on NanRightOfZero), and
+// an objective that throws makes Minimize() throw (20 x 3, `threads`).
+inline void ExpectNanCostsLoseAndExceptionsPropagate(Optimizer& optimizer, int threads) {
+  FunctionObjective nan_right(NanRightOfZero);
+  const OptimizerSummary s =
+      optimizer.Minimize(nan_right, FullSpace(Eigen::VectorXd::Zero(2), 0.3), Options(20, 5, 1));
+  EXPECT_LE(s.best[0], 0.0);
+  EXPECT_TRUE(std::isfinite(s.best_cost));
+  FunctionObjective thrower(ThrowsBeyondPointTwo);
+  EXPECT_THROW(optimizer.Minimize(thrower, FullSpace(Eigen::VectorXd::Zero(2), 0.3), Options(20, 3, 1, threads)),
+               InputError);
 }
 
 }  // namespace swarmcap::optim_testing

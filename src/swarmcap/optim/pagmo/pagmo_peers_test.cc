@@ -174,20 +174,7 @@ TEST_P(PagmoPeer, DeterministicBySeed) {
 }
 
 TEST_P(PagmoPeer, NanCostsAndExceptions) {
-  FunctionObjective nan_right([](const Eigen::VectorXd& x) {
-    return x[0] > 0.0 ? std::numeric_limits<double>::quiet_NaN() : x.squaredNorm() + 1.0;
-  });
-  const OptimizerSummary s =
-      optimizer_->Minimize(nan_right, FullSpace(Eigen::VectorXd::Zero(2), 0.3), Options(20, 5, 1));
-  EXPECT_LE(s.best[0], 0.0);
-  EXPECT_TRUE(std::isfinite(s.best_cost));
-
-  FunctionObjective thrower([](const Eigen::VectorXd& x) -> double {
-    if (x[0] > 0.2) throw InputError("f", 1, "x", "too far");
-    return x.squaredNorm();
-  });
-  EXPECT_THROW(optimizer_->Minimize(thrower, FullSpace(Eigen::VectorXd::Zero(2), 0.3), Options(20, 3, 1)),
-               InputError);
+  optim_testing::ExpectNanCostsLoseAndExceptionsPropagate(*optimizer_, 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Peers, PagmoPeer, ::testing::Values("pagmo-pso", "pagmo-cmaes"),
