@@ -69,6 +69,12 @@ bool HavePagmo() {
 #endif
 }
 
+std::string PagmoMissingMessage(const std::string& what) {
+  return what +
+         " needs pagmo2: this swarmcap was built without it (configure with -DSWARMCAP_WITH_PAGMO=ON; Debian "
+         "package libpagmo-dev)";
+}
+
 std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name) {
   if (name == "apso") return std::make_unique<AnnealedPsoOptimizer>();
   if (name == "pso") return std::make_unique<ClassicPsoOptimizer>();
@@ -80,10 +86,7 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name) {
     if (name == "pagmo-pso") return std::make_unique<PagmoPsoOptimizer>();
     return std::make_unique<PagmoCmaesOptimizer>();
 #else
-    throw UsageError(fmt::format(
-        "optimizer '{}' needs pagmo2: this swarmcap was built without it (configure with "
-        "-DSWARMCAP_WITH_PAGMO=ON; Debian package libpagmo-dev)",
-        name));
+    throw UsageError(PagmoMissingMessage("optimizer '" + name + "'"));
 #endif
   }
   throw UsageError(fmt::format(

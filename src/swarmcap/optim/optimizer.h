@@ -116,5 +116,8 @@ std::unique_ptr<Optimizer> MakeOptimizer(const std::string& name);
 
 // Whether this build has the pagmo2 peers.
 bool HavePagmo();
+// "WHAT needs pagmo2: ..., configure with -DSWARMCAP_WITH_PAGMO=ON ...":
+// the reason given for a pagmo name in a build without it.
+std::string PagmoMissingMessage(const std::string& what);
 
 }  // namespace swarmcap

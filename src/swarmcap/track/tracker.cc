@@ -64,11 +64,7 @@ bool TrackerOptions::IsValid(std::string* error) const {
   };
   const TrackerAlgorithm* a = FindTrackerAlgorithm(algorithm);
   if (a == nullptr) return fail("algorithm must be one of " + TrackerAlgorithmNames() + ", got '" + algorithm + "'");
-  if (!TrackerAlgorithmAvailable(*a)) {
-    return fail("algorithm '" + algorithm +
-                "' needs pagmo2: this swarmcap was built without it (configure with -DSWARMCAP_WITH_PAGMO=ON; "
-                "Debian package libpagmo-dev)");
-  }
+  if (!TrackerAlgorithmAvailable(*a)) return fail(PagmoMissingMessage("algorithm '" + algorithm + "'"));
   std::string sub;
   if (!likelihood.IsValid(&sub)) return fail("likelihood: " + sub);
   if (!FindConfigPreset(config)) {
@@ -421,12 +417,13 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   Eigen::VectorXd previous = out.init.q;
   Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
   out.frames.reserve(n);
+  // Not for the filters: their particle set carries between frames, and
+  // extra sweeps would advance it.
+  const bool may_recover = options.recovery_sweeps > 0 && !FindTrackerAlgorithm(options.algorithm)->keeps_particles;
   for (int f = 0; f < n; ++f) {
     const Eigen::VectorXd center = PredictCenter(options, model, previous, before_previous);
     FrameEstimate est = tracker.TrackFrame(take.detections, f, center);
-    // Not for the filters: their particle set carries between frames, and
-    // extra sweeps would advance it.
-    if (options.recovery_sweeps > 0 && f > 0 && !FindTrackerAlgorithm(options.algorithm)->keeps_particles) {
+    if (may_recover && f > 0) {
       // The reference: the lowest cost of the last kRecoveryWindow frames.
       double reference = out.frames.back().fitness;
       for (int k = std::max(0, f - kRecoveryWindow); k < f; ++k) reference = std::min(reference, out.frames[k].fitness);

@@ -32,6 +32,7 @@ constexpr uint64_t kPagmoStream = 0x5047;  // the stream pagmo's seed is drawn f
 // every evaluation.
 struct Session {
   Objective* objective = nullptr;
+  Eigen::VectorXd center;            // space.center with the searched parameters clamped into their limits
   Eigen::VectorXd full;              // the full vector evaluated: the clamped center + the moved parameters
   std::vector<int> index;            // per pagmo coordinate: the parameter of x it moves
   std::vector<double> origin, unit;  // x = origin + unit * z on that parameter
@@ -64,11 +65,16 @@ struct PagmoProblem {
   std::string get_name() const { return "swarmcap objective"; }
 };
 
-void CheckArguments(const SearchSpace& space, const OptimizerOptions& options, const PagmoPeerParams& peer) {
+// The peers' parameters are checked once, by their constructors.
+void CheckArguments(const SearchSpace& space, const OptimizerOptions& options) {
   std::string error;
   SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
   SWARMCAP_CHECK_MSG(space.IsValid(&error), error);
-  SWARMCAP_CHECK_MSG(peer.IsValid(&error), error);
+}
+
+// The limits of searched parameter k (infinite where none is given).
+std::pair<double, double> Limits(const SearchSpace& space, size_t k) {
+  return {space.lower.size() ? space.lower[k] : -kInf, space.upper.size() ? space.upper[k] : kInf};
 }
 
 // Sets up the session for this search: the clamped center, the moved
@@ -77,13 +83,12 @@ std::shared_ptr<Session> MakeSession(Objective& objective, const SearchSpace& sp
                                      const PagmoPeerParams& peer) {
   auto s = std::make_shared<Session>();
   s->objective = &objective;
-  s->full = space.center;
+  s->center = space.center;
   for (size_t k = 0; k < space.params.size(); ++k) {
     const int p = space.params[k];
-    const double lo = space.lower.size() ? space.lower[k] : -kInf;
-    const double hi = space.upper.size() ? space.upper[k] : kInf;
+    const auto [lo, hi] = Limits(space, k);
     const double c = std::clamp(space.center[p], lo, hi);
-    s->full[p] = c;
+    s->center[p] = c;
     const double sd = space.sigma[k];
     if (!(sd > 0.0) || !(lo < hi)) continue;  // stays at c
     s->index.push_back(p);
@@ -92,6 +97,7 @@ std::shared_ptr<Session> MakeSession(Objective& objective, const SearchSpace& sp
     s->lower.push_back(std::max(-peer.box_sigmas, (lo - c) / sd));
     s->upper.push_back(std::min(peer.box_sigmas, (hi - c) / sd));
   }
+  s->full = s->center;
   return s;
 }
 
@@ -100,18 +106,14 @@ pagmo::vector_double StartIndividual(const SearchSpace& space, const Session& s,
                                      int i) {
   const int dims = static_cast<int>(space.params.size());
   // Draw the searched parameters exactly as apso does (one normal per
-  // searched parameter, in order, also for those pagmo does not move).
+  // searched parameter, in order, also for those pagmo does not move),
+  // from the clamped center.
   std::vector<double> x(dims);
-  for (int k = 0; k < dims; ++k) {
-    const double lo = space.lower.size() ? space.lower[k] : -kInf;
-    const double hi = space.upper.size() ? space.upper[k] : kInf;
-    x[k] = std::clamp(space.center[space.params[k]], lo, hi);
-  }
+  for (int k = 0; k < dims; ++k) x[k] = s.center[space.params[k]];
   if (!(i == 0 && options.include_center)) {
     Rng rng(DeriveSeed(options.seed, {0u, static_cast<uint64_t>(i)}));
     for (int k = 0; k < dims; ++k) {
-      const double lo = space.lower.size() ? space.lower[k] : -kInf;
-      const double hi = space.upper.size() ? space.upper[k] : kInf;
+      const auto [lo, hi] = Limits(space, k);
       x[k] = std::clamp(x[k] + space.sigma[k] * ZigguratNormal(rng), lo, hi);
     }
   }
@@ -128,14 +130,14 @@ pagmo::vector_double StartIndividual(const SearchSpace& space, const Session& s,
 
 unsigned PagmoSeed(uint64_t seed) { return static_cast<unsigned>(DeriveSeed(seed, {kPagmoStream}) & 0xffffffffULL); }
 
-// Runs `algorithm` (null: none) on a start population of `size` and fills
-// the summary from the session's record; best_cost_per_iteration gets an
-// entry after the start population and after every further `size`
-// evaluations (a generation of either algorithm), and one for a remainder.
+// Runs `algorithm` (null: none) on a start population of `size` in
+// session `s` (MakeSession) and fills the summary from the session's
+// record; best_cost_per_iteration gets an entry after the start population
+// and after every further `size` evaluations (a generation of either
+// algorithm), and one for a remainder.
 template <typename Algorithm>
-OptimizerSummary Run(Objective& objective, const SearchSpace& space, const OptimizerOptions& options,
-                     const PagmoPeerParams& peer, int size, const Algorithm* algorithm) {
-  std::shared_ptr<Session> s = MakeSession(objective, space, peer);
+OptimizerSummary Run(const std::shared_ptr<Session>& s, const SearchSpace& space, const OptimizerOptions& options,
+                     int size, const Algorithm* algorithm) {
   OptimizerSummary summary;
   if (s->index.empty()) {
     // Nothing moves: the clamped center is the answer.
@@ -193,11 +195,12 @@ PagmoPsoOptimizer::PagmoPsoOptimizer(const PagmoPeerParams& params) : params_(pa
 
 OptimizerSummary PagmoPsoOptimizer::Minimize(Objective& objective, const SearchSpace& space,
                                              const OptimizerOptions& options) {
-  CheckArguments(space, options, params_);
+  CheckArguments(space, options);
   const unsigned generations = static_cast<unsigned>(options.iterations - 1);
   // pagmo's defaults apart from the generations and the seed.
   const pagmo::pso pso(generations, 0.7298, 2.05, 2.05, 0.5, 5u, 2u, 4u, false, PagmoSeed(options.seed));
-  return Run(objective, space, options, params_, options.particles, generations > 0 ? &pso : nullptr);
+  return Run(MakeSession(objective, space, params_), space, options, options.particles,
+             generations > 0 ? &pso : nullptr);
 }
 
 PagmoCmaesOptimizer::PagmoCmaesOptimizer(const PagmoCmaesParams& params) : params_(params) {
@@ -216,23 +219,19 @@ int PagmoCmaesOptimizer::PopulationSize(int population, int n, long budget) {
 
 OptimizerSummary PagmoCmaesOptimizer::Minimize(Objective& objective, const SearchSpace& space,
                                                const OptimizerOptions& options) {
-  CheckArguments(space, options, params_.peer);
+  CheckArguments(space, options);
   const long budget = static_cast<long>(options.particles) * options.iterations;
-  int moved = 0;
-  for (size_t k = 0; k < space.params.size(); ++k) {
-    const bool free = !(space.lower.size() && space.upper.size() && !(space.lower[k] < space.upper[k]));
-    if (space.sigma[k] > 0.0 && free) ++moved;
-  }
-  const int lambda = PopulationSize(params_.population, moved, budget);
+  const std::shared_ptr<Session> s = MakeSession(objective, space, params_.peer);
+  const int lambda = PopulationSize(params_.population, static_cast<int>(s->index.size()), budget);
   const long generations = budget / lambda - 1;
   if (generations <= 0) {
     // No generation fits: the whole budget is the start population.
-    return Run<pagmo::cmaes>(objective, space, options, params_.peer, static_cast<int>(budget), nullptr);
+    return Run<pagmo::cmaes>(s, space, options, static_cast<int>(budget), nullptr);
   }
   const double sigma0 = 1.0 / (2.0 * params_.peer.box_sigmas);
   const pagmo::cmaes cmaes(static_cast<unsigned>(generations), -1, -1, -1, -1, sigma0, 0.0, 0.0, false, true,
                            PagmoSeed(options.seed));
-  return Run(objective, space, options, params_.peer, lambda, &cmaes);
+  return Run(s, space, options, lambda, &cmaes);
 }
 
 }  // namespace swarmcap
