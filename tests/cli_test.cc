@@ -1,13 +1,17 @@
 // The swarmcap command line, run as a user runs it: exit codes, messages,
 // JSON output, and that a failed command leaves no output behind.
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -39,6 +43,60 @@ std::string Tmp(const std::string& name) {
   fs::path p = fs::temp_directory_path() / ("swarmcap_cli_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(p);
   return p.string();
+}
+
+Result RunCliStderr(const std::string& args) {  // stdout dropped, stderr kept
+  const std::string cmd = std::string(SWARMCAP_BINARY) + " " + args + " 2>&1 >/dev/null";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+void Put(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string Get(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool Has(const Result& r, const std::string& what) { return r.out.find(what) != std::string::npos; }
+
+// No byte a terminal would act on (control characters but newline, or
+// bytes outside ASCII: every message swarmcap prints here is ASCII).
+bool PrintableAscii(const std::string& s) {
+  for (unsigned char c : s) {
+    if ((c < 0x20 && c != '\n') || c >= 0x7f) return false;
+  }
+  return true;
+}
+
+// A short take (5 frames) synthesised once for the tests below.
+const std::string& ShortTake() {
+  static const std::string take = [] {
+    const std::string t = Tmp("short_take");
+    const Result r = RunCli("synth --motion builtin:walk --duration-s 0.2 --seed 2 --out " + t);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return t;
+  }();
+  return take;
+}
+
+// A copy of ShortTake() to modify.
+std::string CopyOfShortTake(const std::string& name) {
+  const std::string t = Tmp(name);
+  fs::copy(ShortTake(), t, fs::copy_options::recursive);
+  return t;
 }
 
 TEST(Cli, HelpOnEveryVerbExitsZero) {
@@ -195,6 +253,317 @@ TEST(Cli, DemoRunsEndToEnd) {
   EXPECT_TRUE(fs::exists(out + "/take/take.json"));
   EXPECT_TRUE(fs::exists(out + "/fit/summary.json"));
   fs::remove_all(out);
+}
+
+// ---------------------------------------------------------------- outputs (issue 12)
+
+TEST(CliOutputs, TrackRefusesAFolderWithUserFilesAndForceKeepsThem) {
+  const std::string out = Tmp("user_out");
+  Put(out + "/summary.json", "{\"old\": true}");
+  Put(out + "/NOTES.txt", "my notes");
+  Put(out + "/figures/fig1.png", "png");
+  const std::string args = "track --take " + ShortTake() + " --out " + out + " --quiet";
+  Result r = RunCli(args);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(Has(r, out)) << r.out;
+  EXPECT_TRUE(Has(r, "--force")) << r.out;
+  EXPECT_EQ(Get(out + "/summary.json"), "{\"old\": true}");
+  r = RunCli(args + " --force");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Get(out + "/NOTES.txt"), "my notes");
+  EXPECT_EQ(Get(out + "/figures/fig1.png"), "png");
+  EXPECT_TRUE(Has(Result{0, Get(out + "/summary.json")}, "\"algorithm\""));
+  EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
+  EXPECT_TRUE(fs::exists(out + "/.swarmcap.json"));
+  // Now a track folder: the next track needs no --force, and keeps them too.
+  r = RunCli(args);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Get(out + "/NOTES.txt"), "my notes");
+  fs::remove_all(out);
+}
+
+TEST(CliOutputs, SynthAgainIntoItsTakeKeepsTheUsersVideos) {
+  const std::string take = Tmp("take_videos");
+  ASSERT_EQ(RunCli("synth --motion builtin:wave --duration-s 0.2 --out " + take).code, 0);
+  Put(take + "/videos/cam00.mp4", "video");
+  const Result r = RunCli("synth --motion builtin:wave --duration-s 0.2 --seed 5 --out " + take);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(Get(take + "/videos/cam00.mp4"), "video");
+  fs::remove_all(take);
+}
+
+TEST(CliOutputs, FitRefusesATrackFolderAndNeverDeletesItsMotion) {
+  const std::string out = Tmp("track_then_fit");
+  ASSERT_EQ(RunCli("track --quiet --take " + ShortTake() + " --out " + out).code, 0);
+  Result r = RunCli("fit --take " + ShortTake() + " --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(Has(r, "written by swarmcap track")) << r.out;
+  r = RunCli("fit --take " + ShortTake() + " --out " + out + " --force");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/motion.bvh"));  // not fit's file: kept
+  fs::remove_all(out);
+}
+
+TEST(CliOutputs, AnOutputInsideOrEqualToAnInputIsRefused) {
+  const std::string take = CopyOfShortTake("self_take");
+  const std::string before = Get(take + "/detections.csv");
+  Result r = RunCli("synth --motion " + take + "/subject.bvh --out " + take);
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("synth --motion " + take + "/subject.bvh --out " + take + " --force");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --out " + take + " --force");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(Has(r, "input")) << r.out;
+  r = RunCli("fit --take " + take + " --out " + take + "/./");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(Get(take + "/detections.csv"), before);
+  fs::remove_all(take);
+}
+
+TEST(CliOutputs, EvalPerFrameNeverOverwritesAForeignFile) {
+  const std::string take = ShortTake();
+  const std::string f = Tmp("per_frame_user.csv");
+  Put(f, "precious");
+  const std::string args = "eval --truth " + take + "/truth.csv --estimate " + take + "/truth.csv --per-frame " + f;
+  Result r = RunCli(args);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(Has(r, "--force")) << r.out;
+  EXPECT_EQ(Get(f), "precious");
+  EXPECT_EQ(RunCli(args + " --force").code, 0);
+  EXPECT_EQ(Get(f).rfind("frame,mean_mm", 0), 0u);
+  EXPECT_EQ(RunCli(args).code, 0);  // eval's own file: replaced without --force
+  r = RunCli("eval --truth " + take + "/truth.csv --estimate " + take + "/truth.csv --per-frame " + take +
+             "/truth.csv --force");
+  EXPECT_EQ(r.code, 2) << r.out;  // an input
+  fs::remove(f);
+}
+
+TEST(CliOutputs, ChecksComeBeforeTheWork) {
+  // An --out that cannot be written: refused at once, with the reason.
+  const std::string file = Tmp("a_file");
+  Put(file, "x");
+  Result r = RunCli("track --quiet --take " + ShortTake() + " --out " + file + "/out");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(Has(r, "not a folder")) << r.out;
+  r = RunCli("synth --motion builtin:walk --out /proc/swarmcap_no_such_place");
+  EXPECT_EQ(r.code, 2) << r.out;
+  fs::remove(file);
+  // take.json says more frames than truth.csv has: refused before tracking,
+  // naming take.json's field, with no hint of a flag track does not have.
+  const std::string take = CopyOfShortTake("more_frames");
+  std::string info = Get(take + "/take.json");
+  const size_t at = info.find("\"frames\": 5,");
+  ASSERT_NE(at, std::string::npos) << info;
+  info.replace(at, 11, "\"frames\": 50");
+  Put(take + "/take.json", info);
+  const std::string out = Tmp("more_frames_out");
+  r = RunCli("track --quiet --take " + take + " --out " + out);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(Has(r, "take.json: field 'frames'")) << r.out;
+  EXPECT_FALSE(Has(r, "--allow-missing")) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(take);
+}
+
+TEST(CliOutputs, DemoRefusesAForeignFolder) {
+  const std::string out = Tmp("demo_foreign");
+  Put(out + "/mine.txt", "x");
+  const Result r = RunCli("demo --out " + out);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(out + "/take"));
+  fs::remove_all(out);
+}
+
+// ---------------------------------------------------------------- bounds (issue 12)
+
+TEST(CliBounds, NumbersOutOfRangeAreUsageErrors) {
+  const std::string out = Tmp("bounds_out");
+  const std::string take = ShortTake();
+  for (const std::string& args : {
+           "track --take " + take + " --out " + out + " --threads 100000",
+           "track --take " + take + " --out " + out + " --threads 10000",
+           "track --take " + take + " --out " + out + " --threads 0",
+           "track --take " + take + " --out " + out + " --particles 100000000",
+           "track --take " + take + " --out " + out + " --iterations 100000",
+           "track --take " + take + " --out " + out + " --particles 5000 --iterations 5000",
+           "track --take " + take + " --out " + out + " --recovery-sweeps 1000000000",
+           "track --take " + take + " --out " + out + " --init-hypotheses 1000000000",
+           "track --take " + take + " --out " + out + " --seed -1",
+           "synth --motion builtin:walk --out " + out + " --false-positives 1e9",
+           "synth --motion builtin:walk --out " + out + " --false-positives nan",
+           "synth --motion builtin:walk --out " + out + " --duration-s 1e7",
+           "synth --motion builtin:walk --out " + out + " --fps 1e9",
+           "synth --motion " + take + "/subject.bvh --out " + out + " --fps 1e9",
+           "synth --motion builtin:walk --out " + out + " --seed -1",
+           "synth --motion builtin:walk --out " + out + " --frames 0:99999999999",
+           "synth --motion builtin:walk --out " + out + " --views 0,16",
+           "synth --motion builtin:walk --out " + out + " --noise-mm 1e300",
+           "demo --out " + out + " --threads 100000",
+           "demo --out " + out + " --seed -1",
+           "eval --truth " + take + "/truth.csv --estimate " + take + "/truth.csv --threshold-mm 1e300",
+       }) {
+    const Result r = RunCli(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_FALSE(Has(r, "-2147483647")) << args << r.out;
+    EXPECT_FALSE(Has(r, "<input>")) << args << r.out;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+  const Result views = RunCli("synth --motion builtin:walk --out " + out + " --views 0,16");
+  EXPECT_TRUE(Has(views, "view 16 is not a view")) << views.out;
+}
+
+TEST(CliBounds, ThreadsAboveTheCoresWarn) {
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (cores == 0 || cores >= 256) GTEST_SKIP() << "core count unknown or too large";
+  const std::string out = Tmp("threads_warn");
+  const Result r = RunCliStderr("track --quiet --take " + ShortTake() + " --out " + out + " --threads " +
+                                std::to_string(cores + 1));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(Has(r, "warning: --threads")) << r.out;
+  fs::remove_all(out);
+}
+
+TEST(CliBounds, HugeFrameCountInTakeJsonIsABadFileNotBadAlloc) {
+  const std::string take = CopyOfShortTake("huge_frames");
+  std::string info = Get(take + "/take.json");
+  const size_t at = info.find("\"frames\": 5,");
+  ASSERT_NE(at, std::string::npos) << info;
+  info.replace(at, 11, "\"frames\": 2000000000");
+  Put(take + "/take.json", info);
+  const Result r = RunCli("track --quiet --take " + take + " --out " + Tmp("huge_out"));
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(Has(r, "field 'frames'")) << r.out;
+  EXPECT_FALSE(Has(r, "bad_alloc")) << r.out;
+  fs::remove_all(take);
+}
+
+TEST(CliBounds, DevicesFifosAndFoldersAreRefusedWithoutHanging) {
+  Result r = RunCli("info /dev/zero");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(Has(r, "not a regular file")) << r.out;
+  const std::string fifo = Tmp("fifo.bvh");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  r = RunCli("info " + fifo);
+  EXPECT_EQ(r.code, 3) << r.out;
+  fs::remove(fifo);
+  const std::string fifo_json = Tmp("fifo_cameras.json");
+  ASSERT_EQ(::mkfifo(fifo_json.c_str(), 0600), 0);
+  EXPECT_EQ(RunCli("info " + fifo_json).code, 3);
+  fs::remove(fifo_json);
+  // A folder where a file is expected says so.
+  const std::string dir = Tmp("folder.bvh");
+  fs::create_directories(dir);
+  r = RunCli("info " + dir);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(Has(r, "is a folder, not a file")) << r.out;
+  r = RunCli("eval --truth " + dir + " --estimate " + dir);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(Has(r, "is a folder, not a file")) << r.out;
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------- messages (issue 12)
+
+TEST(CliMessages, EchoedInputIsCutAndEscaped) {
+  const std::string take = CopyOfShortTake("binary");
+  // A 100 kB token (under the line limit) and raw bytes in a marker name.
+  std::string truth = Get(take + "/truth.csv");
+  truth += "99,pelvis," + std::string(100000, '7') + "x,0,0\n";
+  Put(take + "/truth.csv", truth);
+  Result r = RunCli("eval --truth " + take + "/truth.csv --estimate " + take + "/truth.csv");
+  EXPECT_EQ(r.code, 3) << r.out.substr(0, 300);
+  EXPECT_LT(r.out.size(), 600u) << r.out.substr(0, 300);
+  EXPECT_TRUE(Has(r, "... (100001 bytes)")) << r.out.substr(0, 300);
+  Put(take + "/truth.csv", "frame,marker,x,y,z\n0,\x1b[2J\x01\xff\xfe,0,0,0\n");
+  r = RunCli("eval --truth " + take + "/truth.csv --estimate " + take + "/truth.csv");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(PrintableAscii(r.out)) << r.out;
+  EXPECT_TRUE(Has(r, "\\x1b")) << r.out;
+  // A 10 MB line: refused by the line limit, echoed in a few hundred bytes.
+  Put(take + "/detections.csv", "frame,view,u,v\n" + std::string(10 << 20, '1') + "\n");
+  r = RunCli("fit --take " + take + " --out " + Tmp("binary_fit"));
+  EXPECT_EQ(r.code, 3);
+  EXPECT_LT(r.out.size(), 600u);
+  EXPECT_TRUE(Has(r, "detections.csv:2")) << r.out.substr(0, 300);
+  fs::remove_all(take);
+}
+
+TEST(CliMessages, ByteOrderMarksAreHandledOrNamed) {
+  const std::string take = CopyOfShortTake("bom");
+  Put(take + "/truth.csv", "\xEF\xBB\xBF" + Get(take + "/truth.csv"));
+  Result r = RunCli("eval --truth " + take + "/truth.csv --estimate " + ShortTake() + "/truth.csv");
+  EXPECT_EQ(r.code, 0) << r.out;  // a UTF-8 BOM is dropped
+  Put(take + "/truth.csv", std::string("\xFF\xFE" "f\0r\0", 6));
+  r = RunCli("eval --truth " + take + "/truth.csv --estimate " + ShortTake() + "/truth.csv");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_TRUE(Has(r, "UTF-16")) << r.out;
+  fs::remove_all(take);
+}
+
+TEST(CliMessages, NoRawExceptionText) {
+  // A joint name that is not UTF-8 (Latin-1): info --json still prints JSON.
+  std::string bvh = Get(swarmcap::testing::TestData("bvh/simple.bvh"));
+  const size_t at = bvh.find("JOINT Spine");
+  ASSERT_NE(at, std::string::npos);
+  bvh.replace(at, 11, "JOINT Sp\xefne");
+  const std::string latin1 = Tmp("latin1.bvh");
+  Put(latin1, bvh);
+  Result r = RunCli("info --json " + latin1, false);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(Has(r, "json.exception")) << r.out;
+  EXPECT_NO_THROW(nlohmann::json::parse(r.out));
+  fs::remove(latin1);
+  // A file name too long for the file system.
+  r = RunCli("info /tmp/" + std::string(300, 'a') + ".bvh");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_FALSE(Has(r, "filesystem error")) << r.out;
+  r = RunCli("track --take /tmp/" + std::string(300, 'a') + " --out " + Tmp("long_out"));
+  EXPECT_NE(r.code, 0);
+  EXPECT_FALSE(Has(r, "filesystem error")) << r.out;
+  // Invalid JSON: no library prefix.
+  const std::string take = CopyOfShortTake("badjson");
+  Put(take + "/take.json", "{ \"format\": ");
+  r = RunCli("fit --take " + take + " --out " + Tmp("badjson_out"));
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_FALSE(Has(r, "json.exception")) << r.out;
+  fs::remove_all(take);
+}
+
+TEST(CliMessages, SuspiciousDetectionsWarnAndAreCounted) {
+  const std::string take = CopyOfShortTake("suspicious");
+  std::string det = Get(take + "/detections.csv");
+  // Repeat the first data row at the end: a duplicate, and out of frame order.
+  const size_t l1 = det.find('\n') + 1, l2 = det.find('\n', l1) + 1;
+  det += det.substr(l1, l2 - l1);
+  // View 3 loses every detection (an empty view).
+  std::string kept;
+  std::istringstream in(det);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("frame", 0) != 0 && line.find(",3,") != std::string::npos) continue;
+    kept += line + "\n";
+  }
+  Put(take + "/detections.csv", kept);
+  const std::string out = Tmp("suspicious_out");
+  const Result r = RunCliStderr("track --quiet --take " + take + " --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(Has(r, "warning:")) << r.out;
+  EXPECT_TRUE(Has(r, "repeat an earlier")) << r.out;
+  EXPECT_TRUE(Has(r, "out of frame order")) << r.out;
+  EXPECT_TRUE(Has(r, "view(s) 3 have no detection")) << r.out;
+  const auto s = nlohmann::json::parse(Get(out + "/summary.json"));
+  EXPECT_EQ(s["take_warnings"]["duplicate_detections"].get<int>(), 1);
+  EXPECT_EQ(s["take_warnings"]["out_of_order_detections"].get<int>(), 1);
+  EXPECT_EQ(s["take_warnings"]["empty_views"], nlohmann::json::array({3}));
+  // Only a header: a warning from fit, counted in its summary.
+  Put(take + "/detections.csv", "frame,view,u,v\n");
+  const std::string fit = Tmp("suspicious_fit");
+  const Result f = RunCliStderr("fit --take " + take + " --out " + fit);
+  ASSERT_EQ(f.code, 0) << f.out;
+  EXPECT_TRUE(Has(f, "holds only its header")) << f.out;
+  EXPECT_TRUE(nlohmann::json::parse(Get(fit + "/summary.json"))["take_warnings"]["no_detections"].get<bool>());
+  fs::remove_all(take);
+  fs::remove_all(out);
+  fs::remove_all(fit);
 }
 
 }  // namespace

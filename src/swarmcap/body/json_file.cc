@@ -21,7 +21,7 @@ nlohmann::json ReadJsonFile(const std::string& path, std::string* text) {
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is 1-based and points just past the offending character.
     throw InputError(path, LineOfByte(contents, e.byte == 0 ? 0 : e.byte - 1), "",
-                     std::string("invalid JSON: ") + e.what());
+                     "invalid JSON: " + JsonErrorText(e));
   }
   if (text) *text = std::move(contents);
   return doc;

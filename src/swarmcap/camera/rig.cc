@@ -101,7 +101,7 @@ Rig SelectViews(const Rig& rig, const std::vector<int>& views) {
 
 std::vector<int> ParseViewList(std::string_view text) {
   auto fail = [&](const std::string& why) -> UsageError {
-    return UsageError(fmt::format("views '{}': {}", text, why));
+    return UsageError(fmt::format("views {}: {}", QuoteInput(text), why));
   };
   auto parse_index = [&](std::string_view token) {
     token = Trim(token);
@@ -109,7 +109,7 @@ std::vector<int> ParseViewList(std::string_view text) {
     long value = 0;
     for (char ch : token) {
       if (ch < '0' || ch > '9') {
-        throw fail(fmt::format("expected a non-negative integer, got '{}'", token));
+        throw fail(fmt::format("expected a non-negative integer, got {}", QuoteInput(token)));
       }
       value = value * 10 + (ch - '0');
       if (value > 1000000) throw fail(fmt::format("view id '{}' is too large", token));

@@ -74,8 +74,8 @@ std::string CsvNumber(double v) {
 }  // namespace
 
 bool EvalOptions::IsValid(std::string* error) const {
-  if (!(std::isfinite(threshold_mm) && threshold_mm > 0)) {
-    if (error) *error = fmt::format("threshold_mm must be finite and > 0, got {}", threshold_mm);
+  if (!(threshold_mm > 0 && threshold_mm <= 1e6)) {
+    if (error) *error = fmt::format("--threshold-mm must be in (0, 1e6], got {}", threshold_mm);
     return false;
   }
   return true;
@@ -107,14 +107,14 @@ EvalResult Evaluate(const MarkerTrack& truth, const MarkerTrack& estimate,
     if (!r.missing_in_estimate.empty()) {
       throw InputError(options.estimate_label, 0, "frame",
                        fmt::format("{} frame(s) of the truth have no estimate ({}); allow "
-                                   "missing frames (--allow-missing) to evaluate the common ones",
+                                   "missing frames to evaluate the common ones (swarmcap eval --allow-missing)",
                                    r.missing_in_estimate.size(),
                                    FramesPreview(r.missing_in_estimate)));
     }
     if (!r.missing_in_truth.empty()) {
       throw InputError(options.truth_label, 0, "frame",
                        fmt::format("{} frame(s) of the estimate have no truth ({}); allow "
-                                   "missing frames (--allow-missing) to evaluate the common ones",
+                                   "missing frames to evaluate the common ones (swarmcap eval --allow-missing)",
                                    r.missing_in_truth.size(), FramesPreview(r.missing_in_truth)));
     }
   }
@@ -269,7 +269,7 @@ std::string EvalResultToText(const EvalResult& r) {
 }
 
 void WritePerFrameCsv(const std::string& path, const EvalResult& result) {
-  std::string out = "frame,mean_mm,mmta_pct,mmtp_mm,matched\n";
+  std::string out = std::string(kPerFrameCsvHeader) + "\n";
   for (const FrameEval& f : result.per_frame) {
     out += fmt::format("{},{},{},{},{}\n", f.frame, CsvNumber(f.mean_mm), CsvNumber(f.mmta_pct),
                        CsvNumber(f.mmtp_mm), f.matched);

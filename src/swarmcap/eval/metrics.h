@@ -115,6 +115,7 @@ nlohmann::json EvalResultToJson(const EvalResult& result);
 // A few lines in millimetres for a terminal.
 std::string EvalResultToText(const EvalResult& result);
 
+inline constexpr const char* kPerFrameCsvHeader = "frame,mean_mm,mmta_pct,mmtp_mm,matched";
 // Writes `frame,mean_mm,mmta_pct,mmtp_mm,matched`, one row per evaluated
 // frame; undefined values are written as `nan`. Atomic.
 void WritePerFrameCsv(const std::string& path, const EvalResult& result);

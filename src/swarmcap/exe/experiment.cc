@@ -11,6 +11,7 @@
 #include <fmt/core.h>
 
 #include "swarmcap/exe/commands.h"
+#include "swarmcap/exe/pipeline.h"
 #include "swarmcap/experiment/experiment.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
@@ -94,7 +95,8 @@ void AddExperimentCommand(CLI::App& app) {
                     "build without pagmo2; "
                     "given explicitly, an unknown one is an error)");
   paper->add_option("--actions", a->actions, "comma-separated subset of stretch,wave,walk,jog,jump,skip");
-  paper->add_option("--synth-seed", o.synth_seed, "seed of every synthesised take")->capture_default_str();
+  AddSeedOption(paper, "--synth-seed", &o.synth_seed, "seed of every synthesised take");
+  AddForceFlag(paper, &o.force);
   paper->add_flag("--no-plots", a->no_plots, "do not run the plot script");
   paper->add_option("--python", o.python, "python interpreter with matplotlib (default: /usr/bin/python3, else python3)");
   paper->add_option("--plot-script", o.plot_script, "plot script (default: scripts/plot_experiments.py)");

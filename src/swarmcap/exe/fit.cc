@@ -16,7 +16,7 @@ void AddFitCommand(CLI::App& app) {
   struct Args {
     std::string take, out, mapping;
     std::string lock_rule = "clip-mean";
-    bool json = false;
+    bool json = false, force = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -29,15 +29,17 @@ void AddFitCommand(CLI::App& app) {
       ->check(CLI::IsMember({"clip-mean", "rest"}))
       ->capture_default_str();
   cmd->add_flag("--json", a->json, "print the fit's evaluation as JSON");
+  AddForceFlag(cmd, &a->force);
   cmd->callback([a] {
-    const FitReport r =
-        FitToFolder(a->take, a->out, a->mapping, a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean);
+    const FitReport r = FitToFolder(a->take, a->out, a->mapping,
+                                    a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean,
+                                    OutputRule{"fit", a->force, {}});
     if (a->json) {
       nlohmann::json j = EvalResultToJson(r.eval);
       j["max_frame_mean_mm"] = MaxFrameError(r.eval);
       j["median_ms"] = r.median_ms;
       j["lock_rule"] = a->lock_rule;
-      std::printf("%s\n", j.dump(2).c_str());
+      std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
       return;
     }
     fmt::print("oracle floor of {}: {} frames, mean {:.2f} mm, max over frames {:.2f} mm (median {:.3f} ms/frame)\n",

@@ -161,7 +161,8 @@ void RunInfo(const InfoArgs& a) {
       clip = BuiltinRestClip();
       clip.info.path = "builtin";
     } else {
-      if (!std::filesystem::exists(a.file)) throw InputError(a.file, 0, "", "no such file");
+      std::error_code ec;
+      if (!std::filesystem::exists(a.file, ec)) throw InputError(a.file, 0, "", "no such file");
       MotionReadOptions ro;
       ro.units = a.units;
       ro.skeleton_path = a.skeleton;
@@ -170,11 +171,12 @@ void RunInfo(const InfoArgs& a) {
     j = MotionInfo(clip, a.mapping);
     if (!a.json) PrintMotionText(j);
   } else {
-    if (!std::filesystem::exists(a.file)) throw InputError(a.file, 0, "", "no such file or folder");
+    std::error_code ec;
+    if (!std::filesystem::exists(a.file, ec)) throw InputError(a.file, 0, "", "no such file or folder");
     j = CalibrationInfo(a.file);
     if (!a.json) PrintCalibrationText(j);
   }
-  if (a.json) std::printf("%s\n", j.dump(2).c_str());
+  if (a.json) std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
 }
 
 }  // namespace

@@ -1,11 +1,14 @@
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <new>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/text.h"
 
 namespace {
 constexpr int kExitOk = 0;
@@ -47,8 +50,16 @@ int main(int argc, char** argv) {
   } catch (const swarmcap::InputError& e) {
     std::fprintf(stderr, "swarmcap: bad input: %s\n", e.what());
     return kExitBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Not the library's "filesystem error: ..." text: the path and the reason.
+    std::fprintf(stderr, "swarmcap: error: %s: %s\n", swarmcap::EscapeForTerminal(e.path1().string(), 300).c_str(),
+                 e.code().message().c_str());
+    return kExitOther;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "swarmcap: error: out of memory\n");
+    return kExitOther;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "swarmcap: error: %s\n", e.what());
+    std::fprintf(stderr, "swarmcap: error: %s\n", swarmcap::EscapeForTerminal(swarmcap::JsonErrorText(e), 2000).c_str());
     return kExitOther;
   }
   return kExitOk;

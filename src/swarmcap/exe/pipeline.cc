@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <thread>
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
 #include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/text.h"
 
 namespace swarmcap::exe {
 
@@ -27,10 +30,58 @@ double MaxFrameError(const EvalResult& r) {
   return m;
 }
 
-SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_dir, bool quiet) {
+CLI::Option* AddForceFlag(CLI::App* cmd, bool* force) {
+  return cmd->add_flag("--force", *force,
+                       "write into an existing folder that this verb did not write; even then only this verb's own "
+                       "files are replaced, nothing else in it is touched");
+}
+
+CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name, uint64_t* seed, const std::string& help) {
+  return cmd->add_option(name, *seed, help + " (integer >= 0)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const std::string t(Trim(text));
+            if (t.empty() || t.size() > 19 || t.find_first_not_of("0123456789") != std::string::npos) {
+              return "a seed is an integer in [0, 9223372036854775807], got " + QuoteInput(t);
+            }
+            return "";
+          },
+          "INT>=0"))
+      ->capture_default_str();
+}
+
+std::vector<std::string> SynthInputs(const SynthOptions& options) {
+  std::vector<std::string> inputs;
+  if (!StartsWith(options.motion, "builtin:")) inputs.push_back(options.motion);
+  if (!options.skeleton_path.empty()) inputs.push_back(options.skeleton_path);
+  if (!options.mapping_path.empty()) inputs.push_back(options.mapping_path);
+  return inputs;
+}
+
+void PrintWarnings(const TakeWarnings& warnings) {
+  for (const std::string& line : warnings.lines) std::fprintf(stderr, "swarmcap: warning: %s\n", line.c_str());
+}
+
+void WarnAboutThreads(int threads) {
+  const unsigned cores = std::thread::hardware_concurrency();
+  if (cores > 0 && threads > static_cast<int>(cores)) {
+    std::fprintf(stderr, "swarmcap: warning: --threads %d is more than the %u cores of this machine (the result "
+                         "is the same; it only runs slower)\n",
+                 threads, cores);
+  }
+}
+
+SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_dir, bool quiet,
+                           const OutputRule& rule) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError(error);
+  OutputRule r = rule;
+  for (const std::string& in : SynthInputs(options)) r.inputs.push_back(in);
+  OutputFolder out(out_dir, r);
   SynthSummary s;
   const Take take = Synthesize(options, &s);
-  WriteTake(take, out_dir);
+  WriteTakeFiles(take, out);
+  out.Commit();
   if (!quiet) {
     fmt::print("take {}: {} frames at {:g} fps, {} views ({}), seed {}\n", out_dir, s.frames, options.fps,
                s.views, fmt::format("{}", fmt::join(take.info.views, ",")), options.seed);
@@ -46,8 +97,16 @@ SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_d
 }
 
 FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
-                      const std::string& mapping_path, LockRule lock_rule) {
+                      const std::string& mapping_path, LockRule lock_rule, const OutputRule& rule) {
+  OutputRule r = rule;
+  r.inputs.push_back(take_dir);
+  if (!mapping_path.empty()) r.inputs.push_back(mapping_path);
+  OutputFolder out(out_dir, r);
   const Take take = ReadTake(take_dir);
+  if (!take.truth) {
+    throw InputError(take_dir + "/truth.csv", 0, "", "no such file: fit needs the take's ground truth");
+  }
+  PrintWarnings(take.warnings);
   const BodyModel model = BuildTakeBodyModel(take, mapping_path, lock_rule);
   const OracleFitResult fit = FitTakeToTruth(take, model);
   FitReport report;
@@ -72,13 +131,16 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
   summary["median_ms"] = report.median_ms;
   summary["mean_fit_rms_mm"] = report.mean_rms_mm;
   summary["eval"] = EvalResultToJson(report.eval);
+  summary["take_warnings"] = take.warnings.ToJson();
   std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
-  WriteEstimateFolder(out_dir, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
+  WriteEstimateFiles(out, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
+  out.Commit();
   return report;
 }
 
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
-                          const TrackerOptions& options, const std::string& mapping_path, bool quiet) {
+                          const TrackerOptions& options, const std::string& mapping_path, bool quiet,
+                          const OutputRule& rule) {
   TrackProgress progress;
   const bool bar = !quiet && ::isatty(STDERR_FILENO);
   if (bar) {
@@ -92,7 +154,11 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
       std::fflush(stderr);
     };
   }
-  return TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress);
+  // The take's warnings come before the progress bar: TrackTakeToFolder
+  // reports them through its result, so read them first here.
+  TrackReport report = TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress, rule);
+  PrintWarnings(report.warnings);
+  return report;
 }
 
 }  // namespace swarmcap::exe

@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "swarmcap/body/body_model.h"
@@ -13,8 +14,22 @@
 
 namespace swarmcap::exe {
 
-// Synthesises and writes a take; prints a summary unless quiet.
-SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_dir, bool quiet);
+// Every verb that writes a folder goes through io/output_folder.h: the
+// folder is checked (rule.verb, --force, the inputs) before any work.
+
+// The inputs of a synthesis (the clip, its skeleton, the mapping).
+std::vector<std::string> SynthInputs(const SynthOptions& options);
+
+// --force on a verb that writes a folder (or file), documented alike.
+CLI::Option* AddForceFlag(CLI::App* cmd, bool* force);
+// A seed option: an integer in [0, 2^63) (a negative one is a usage error,
+// never wrapped around).
+CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name, uint64_t* seed, const std::string& help);
+
+// Synthesises and writes a take; prints a summary (with the input warnings
+// count) unless quiet.
+SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_dir, bool quiet,
+                           const OutputRule& rule = OutputRule{"synth"});
 
 struct FitReport {
   int frames = 0;
@@ -25,12 +40,22 @@ struct FitReport {
 // Fits the take's truth and writes poses.csv, markers.csv, frames.csv and
 // summary.json to out_dir.
 FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
-                      const std::string& mapping_path, LockRule lock_rule = LockRule::kClipMean);
+                      const std::string& mapping_path, LockRule lock_rule = LockRule::kClipMean,
+                      const OutputRule& rule = OutputRule{"fit"});
 
 // Tracks a take folder and writes the estimate folder (track/track_output.h);
 // a progress bar on stderr when stderr is a terminal and !quiet.
+// The take's warnings go to stderr, one line each.
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
-                          const TrackerOptions& options, const std::string& mapping_path, bool quiet);
+                          const TrackerOptions& options, const std::string& mapping_path, bool quiet,
+                          const OutputRule& rule = OutputRule{"track"});
+
+// Prints every warning line to stderr ("swarmcap: warning: ...").
+void PrintWarnings(const TakeWarnings& warnings);
+
+// --threads above the machine's cores: a warning on stderr (the range
+// 1..kMaxThreads itself is TrackerOptions::IsValid's).
+void WarnAboutThreads(int threads);
 
 double Median(std::vector<double> v);
 // The largest per-frame mean error (mm); NaN frames are skipped.

@@ -26,7 +26,7 @@ void AddRenderCommand(CLI::App& app) {
     std::vector<int> frames, views;
     double threshold_mm = 100.0;
     int scene_size = 640;
-    bool quiet = false;
+    bool quiet = false, force = false;
   };
   auto a = std::make_shared<Args>();
 #ifdef SWARMCAP_WITH_OPENCV
@@ -56,6 +56,9 @@ void AddRenderCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--scene-size", a->scene_size, "width and height of the 3-D view (px)")->capture_default_str();
   cmd->add_flag("--quiet", a->quiet, "print nothing");
+  cmd->add_flag("--force", a->force,
+                "write into an existing folder that render did not write; even then only render's own files are "
+                "replaced, nothing else in it is touched");
   cmd->callback([a] {
 #ifdef SWARMCAP_WITH_OPENCV
     viz::RenderOptions o;
@@ -64,6 +67,7 @@ void AddRenderCommand(CLI::App& app) {
     o.threshold_mm = a->threshold_mm;
     o.scene_width = a->scene_size;
     o.scene_height = a->scene_size;
+    o.force = a->force;
     std::string error;
     if (!o.IsValid(&error)) throw UsageError(error);
     const viz::RenderSummary s = viz::RenderFolders(a->take, a->estimate, o, a->out);

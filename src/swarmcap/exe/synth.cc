@@ -13,6 +13,7 @@ struct SynthArgs {
   std::string views = "0,4,8,12";
   std::string frames;
   std::string out;
+  bool force = false;
 };
 }  // namespace
 
@@ -38,14 +39,15 @@ void AddSynthCommand(CLI::App& app) {
   cmd->add_option("--noise-mm", o.noise_mm, "3D Gaussian marker noise per view, sigma in mm")->capture_default_str();
   cmd->add_option("--noise-px", o.noise_px, "2D Gaussian pixel noise, sigma in px")->capture_default_str();
   cmd->add_option("--frames", a->frames, "output frames A:B (at --fps, B exclusive)");
-  cmd->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  AddSeedOption(cmd, "--seed", &o.seed, "random seed");
   cmd->add_option("--truth", o.truth, "source (source skeleton FK) or model (45-DOF fit)")->capture_default_str();
   cmd->add_option("--duration-s", o.builtin_duration_s, "length of a built-in motion (s)")->capture_default_str();
-  cmd->add_option("--out", a->out, "take folder to write")->required();
+  cmd->add_option("--out", a->out, "take folder to write (new, empty, or an earlier synth's)")->required();
+  AddForceFlag(cmd, &a->force);
   cmd->callback([a] {
     a->options.views = ParseViewList(a->views);
     ParseFrameRange(a->frames, &a->options.frame_begin, &a->options.frame_end);
-    SynthToFolder(a->options, a->out, false);
+    SynthToFolder(a->options, a->out, false, OutputRule{"synth", a->force, {}});
   });
 }
 

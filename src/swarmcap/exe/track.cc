@@ -29,7 +29,7 @@ void AddTrackCommand(CLI::App& app) {
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     bool init_no_limits = false, no_refine = false, paper = false;
-    bool no_root_refine = false, sample_center = false, json = false, quiet = false;
+    bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
   };
   auto a = std::make_shared<Args>();
   TrackerOptions& o = a->options;
@@ -50,16 +50,18 @@ void AddTrackCommand(CLI::App& app) {
       ->check(CLI::IsMember({"robust", "epipolar"}))
       ->capture_default_str();
   cmd->add_option("--config", o.config, "particle budget preset: " + ConfigPresetNames())->capture_default_str();
-  cmd->add_option("--seed", o.seed, "random seed")->capture_default_str();
-  cmd->add_option("--threads", o.threads, "threads evaluating particles (the result does not depend on it)")
+  AddSeedOption(cmd, "--seed", &o.seed, "random seed");
+  cmd->add_option("--threads", o.threads,
+                  "threads evaluating particles, 1.." + std::to_string(kMaxThreads) + " (the result does not depend on it)")
       ->capture_default_str();
   cmd->add_option("--init", o.init, "frame 0: truth (the oracle fit of the truth) or auto (no ground truth)")
       ->check(CLI::IsMember({"truth", "auto"}))
       ->capture_default_str();
-  cmd->add_option("--particles", a->particles, "particles of stages 1-5 (default: the preset's)");
-  cmd->add_option("--iterations", a->iterations, "iterations of stages 1-5 (default: the preset's)");
-  cmd->add_option("--head-particles", a->head_particles, "particles of stage 6, the head (default 30)");
-  cmd->add_option("--head-iterations", a->head_iterations, "iterations of stage 6 (default 10)");
+  const std::string np = "1.." + std::to_string(kMaxParticles), ni = "1.." + std::to_string(kMaxIterations);
+  cmd->add_option("--particles", a->particles, "particles of stages 1-5, " + np + " (default: the preset's)");
+  cmd->add_option("--iterations", a->iterations, "iterations of stages 1-5, " + ni + " (default: the preset's)");
+  cmd->add_option("--head-particles", a->head_particles, "particles of stage 6, the head, " + np + " (default 30)");
+  cmd->add_option("--head-iterations", a->head_iterations, "iterations of stage 6, " + ni + " (default 10)");
   cmd->add_option("--sigma-angle-rad", o.sigma_angle_rad, "motion-model sd of every angle at 25 fps (rad)")
       ->capture_default_str();
   cmd->add_option("--sigma-translation-m", o.sigma_translation_m,
@@ -118,6 +120,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
+  AddForceFlag(cmd, &a->force);
   cmd->callback([a] {
     TrackerOptions& opt = a->options;
     for (int s = 0; s < kNumPartitions - 1; ++s) {
@@ -127,7 +130,7 @@ void AddTrackCommand(CLI::App& app) {
     opt.particles[kNumPartitions - 1] = a->head_particles;
     opt.iterations[kNumPartitions - 1] = a->head_iterations;
     if (a->particles < 0 || a->iterations < 0 || a->head_particles < 0 || a->head_iterations < 0) {
-      throw UsageError("--particles and --iterations must be >= 1");
+      throw UsageError("--particles, --iterations, --head-particles and --head-iterations must be >= 1");
     }
     opt.refine_root = !a->no_root_refine;
     opt.refine = !a->no_refine;
@@ -136,9 +139,10 @@ void AddTrackCommand(CLI::App& app) {
     if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);
-    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet);
+    WarnAboutThreads(opt.threads);
+    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, OutputRule{"track", a->force, {}});
     if (a->json) {
-      std::printf("%s\n", r.summary.dump(2).c_str());
+      std::printf("%s\n", r.summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
       return;
     }
     fmt::print("tracked {}: {} frames, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
@@ -150,6 +154,10 @@ void AddTrackCommand(CLI::App& app) {
       fmt::print("  vs truth: mean {:.2f} mm, sd {:.2f} mm, MMTA {:.2f} %, MMTP {:.2f} mm, max over frames "
                  "{:.2f} mm\n",
                  r.eval->mean_mm, r.eval->std_mm, r.eval->mmta_pct, r.eval->mmtp_mm, MaxFrameError(*r.eval));
+    }
+    if (!r.warnings.empty()) {
+      fmt::print("  input: {} warning(s) about the take (above; counts in summary.json take_warnings)\n",
+                 r.warnings.lines.size());
     }
     fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json)\n", a->out);
   });

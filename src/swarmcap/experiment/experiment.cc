@@ -38,13 +38,14 @@ bool ExperimentOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!builtin && mocap_dir.empty()) return fail("--mocap DIR is required (or --builtin)");
-  if (runs < 1) return fail("--runs must be >= 1, got " + std::to_string(runs));
-  if (table5_runs < 1) return fail("table5_runs must be >= 1");
-  if (figure_runs < 1) return fail("--figure-runs must be >= 1, got " + std::to_string(figure_runs));
-  if (peer_runs < 1) return fail("--peer-runs must be >= 1, got " + std::to_string(peer_runs));
-  if (frames < 2) return fail("--frames must be >= 2, got " + std::to_string(frames));
-  if (quick_frames < 2) return fail("quick_frames must be >= 2");
-  if (jobs < 0) return fail("--jobs must be >= 1 (or 0 for every core), got " + std::to_string(jobs));
+  // Ranges: docs/FORMATS.md, "Numeric arguments".
+  if (runs < 1 || runs > 100) return fail("--runs must be in [1, 100], got " + std::to_string(runs));
+  if (table5_runs < 1 || table5_runs > 100) return fail("table5_runs must be in [1, 100]");
+  if (figure_runs < 1 || figure_runs > 100) return fail("--figure-runs must be in [1, 100], got " + std::to_string(figure_runs));
+  if (peer_runs < 1 || peer_runs > 100) return fail("--peer-runs must be in [1, 100], got " + std::to_string(peer_runs));
+  if (frames < 2 || frames > 100000) return fail("--frames must be in [2, 100000], got " + std::to_string(frames));
+  if (quick_frames < 2 || quick_frames > 100000) return fail("quick_frames must be in [2, 100000]");
+  if (jobs < 0 || jobs > 256) return fail("--jobs must be in [1, 256] (or 0 for every core), got " + std::to_string(jobs));
   if (likelihoods.empty()) return fail("--likelihoods needs at least one of robust, epipolar");
   for (const std::string& l : likelihoods) {
     if (l != "robust" && l != "epipolar") return fail("--likelihoods: unknown likelihood '" + l + "' (robust, epipolar)");
@@ -341,26 +342,15 @@ ExperimentRun RunPaperExperiment(const ExperimentOptions& options, const std::st
                                  const ExperimentProgress& progress) {
   if (out_dir.empty()) throw UsageError("--out DIR is required");
   ExperimentRun run;
-  run.plan = MakePaperPlan(options);
   // Refuse a folder that is not ours before spending any time on it.
-  std::error_code ec;
-  if (fs::exists(out_dir, ec)) {
-    const bool empty = fs::is_directory(out_dir, ec) && fs::is_empty(out_dir, ec);
-    const bool ours = fs::is_directory(out_dir, ec) && fs::exists(fs::path(out_dir) / "experiment.json", ec);
-    if (!empty && !ours) {
-      throw InputError(out_dir, 0, "--out",
-                       "exists and is not a swarmcap experiment folder (no experiment.json); refusing to replace it");
-    }
-  }
+  OutputRule rule{"experiment", options.force, {}};
+  if (!options.builtin) rule.inputs.push_back(options.mocap_dir);
+  if (!options.plot_script.empty()) rule.inputs.push_back(options.plot_script);
+  OutputFolder out(out_dir, rule);
+  run.plan = MakePaperPlan(options);
   run.results = RunPlan(run.plan, progress);
-  const std::string staged = MakeStagingFolder(out_dir);
-  try {
-    run.report = WriteReport(run.plan, run.results, staged);
-  } catch (...) {
-    fs::remove_all(staged, ec);
-    throw;
-  }
-  CommitStagedFolder(staged, out_dir, "experiment.json");
+  run.report = WriteReport(run.plan, run.results, out.staging());
+  out.Commit();
   return run;
 }
 

@@ -74,6 +74,7 @@ struct ExperimentOptions {
   std::string python;
   std::string plot_script;
   std::string command_line;      // written at the top of the report
+  bool force = false;            // --force: write into a folder that is not an experiment's (io/output_folder.h)
 
   // The effective values (quick applied).
   int EffectiveRuns() const { return quick ? 1 : runs; }

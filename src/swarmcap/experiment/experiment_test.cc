@@ -354,7 +354,7 @@ TEST(RunPaperExperiment, TinyBuiltinRunFillsEveryCell) {
   const std::string foreign = d.path() + "/foreign";
   fs::create_directories(foreign);
   std::ofstream(foreign + "/keep.txt") << "mine\n";
-  EXPECT_THROW(RunPaperExperiment(o, foreign), InputError);
+  EXPECT_THROW(RunPaperExperiment(o, foreign), UsageError);
   EXPECT_TRUE(fs::exists(foreign + "/keep.txt"));
 }
 

@@ -721,7 +721,7 @@ ReportSummary WriteReport(const ExperimentPlan& plan, const ExperimentResults& r
     nlohmann::json clips = nlohmann::json::object();
     for (const ClipChoice& c : plan.clips.actions) clips[c.action] = c.found ? nlohmann::json(c.file) : nlohmann::json();
     j["clips"] = clips;
-    w.File("experiment.json", j.dump(2) + "\n");
+    w.File("experiment.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
 
   // ---- Plots.

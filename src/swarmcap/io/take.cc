@@ -3,7 +3,10 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+
+#include <fmt/core.h>
 
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/io/bvh.h"
@@ -37,7 +40,7 @@ TakeInfo ParseTakeInfo(const std::string& path) {
     // nlohmann reports a byte offset; turn it into a line number.
     int line = 1;
     for (size_t i = 0; i < e.byte && i < text.size(); ++i) line += text[i] == '\n';
-    throw InputError(path, line, "", std::string("invalid JSON: ") + e.what());
+    throw InputError(path, line, "", "invalid JSON: " + JsonErrorText(e));
   }
   auto need = [&](const char* key) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(key)) throw InputError(path, 0, key, "missing key");
@@ -59,12 +62,25 @@ TakeInfo ParseTakeInfo(const std::string& path) {
   }
   info.fps = fps.get<double>();
   const auto& frames = need("frames");
-  if (!frames.is_number_integer() || frames.get<long>() < 0) {
+  if (!frames.is_number_integer() || frames.get<long long>() < 0) {
     throw InputError(path, 0, "frames", "expected a non-negative integer");
+  }
+  if (frames.get<long long>() > kMaxTakeFrames) {
+    throw InputError(path, 0, "frames",
+                     "is " + frames.dump() + ", more than the limit of " + std::to_string(kMaxTakeFrames) + " frames");
   }
   info.num_frames = frames.get<int>();
   const auto& views = need("views");
   if (!views.is_array() || views.empty()) throw InputError(path, 0, "views", "expected a non-empty array of camera names");
+  if (views.size() > static_cast<size_t>(kMaxTakeViews)) {
+    throw InputError(path, 0, "views", "lists " + std::to_string(views.size()) + " views, more than the limit of " +
+                                           std::to_string(kMaxTakeViews));
+  }
+  if (static_cast<long>(info.num_frames) * static_cast<long>(views.size()) > kMaxTakeFrameViews) {
+    throw InputError(path, 0, "frames",
+                     std::to_string(info.num_frames) + " frames x " + std::to_string(views.size()) +
+                         " views is more than the limit of " + std::to_string(kMaxTakeFrameViews) + " (frame, view) pairs");
+  }
   for (size_t i = 0; i < views.size(); ++i) {
     if (!views[i].is_string()) throw InputError(path, 0, "views[" + std::to_string(i) + "]", "expected a string");
     info.views.push_back(views[i].get<std::string>());
@@ -76,8 +92,89 @@ TakeInfo ParseTakeInfo(const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+std::string JoinInts(const std::vector<int>& v) {
+  std::string out;
+  for (size_t i = 0; i < v.size() && i < 20; ++i) out += (i ? "," : "") + std::to_string(v[i]);
+  if (v.size() > 20) out += ",...";
+  return out;
+}
+
+// The warnings of a take that reads without error (io/take.h TakeWarnings).
+TakeWarnings FindTakeWarnings(const Take& take, const std::string& dir, const DetectionsCsvStats& st) {
+  TakeWarnings w;
+  const std::string det = dir + "/detections.csv";
+  w.duplicate_detections = st.duplicate_rows;
+  w.out_of_order_detections = st.out_of_order_rows;
+  if (st.duplicate_rows > 0) {
+    w.lines.push_back(fmt::format("{}:{}: {} detection row(s) repeat an earlier (frame, view, u, v) exactly", det,
+                                  st.first_duplicate_line, st.duplicate_rows));
+  }
+  if (st.out_of_order_rows > 0) {
+    w.lines.push_back(fmt::format("{}:{}: {} row(s) go back to an earlier frame (rows out of frame order)", det,
+                                  st.first_out_of_order_line, st.out_of_order_rows));
+  }
+  const int frames = take.detections.num_frames(), views = take.detections.num_views();
+  if (st.rows == 0 && frames > 0) {
+    w.no_detections = true;
+    w.lines.push_back(fmt::format("{}: holds only its header: no detection in any of the {} frames", det, frames));
+  } else if (frames > 0) {
+    std::vector<long> per_view(views, 0);
+    for (int f = 0; f < frames; ++f) {
+      long in_frame = 0;
+      for (int v = 0; v < views; ++v) {
+        per_view[v] += take.detections.At(f, v).cols();
+        in_frame += take.detections.At(f, v).cols();
+      }
+      if (in_frame == 0) ++w.frames_without_detections;
+    }
+    for (int v = 0; v < views; ++v) {
+      if (per_view[v] == 0) w.empty_views.push_back(v);
+    }
+    if (!w.empty_views.empty()) {
+      w.lines.push_back(fmt::format("{}: view(s) {} have no detection in any frame", det, JoinInts(w.empty_views)));
+    }
+    if (w.frames_without_detections > 0) {
+      w.lines.push_back(fmt::format("{}: {} of {} frames have no detection in any view", det,
+                                    w.frames_without_detections, frames));
+    }
+  }
+  // A camera that none of the truth markers projects into (sampled frames)
+  // cannot help: it faces away, or sits inside or far from the volume.
+  if (take.truth && take.truth->size() > 0) {
+    const int n = take.truth->size();
+    const int step = std::max(1, n / 50);
+    for (int v = 0; v < take.rig.num_cameras(); ++v) {
+      const Camera& cam = take.rig.cameras[v];
+      bool sees = false;
+      for (int i = 0; i < n && !sees; i += step) {
+        const Eigen::Matrix3Xd& p = take.truth->positions[i];
+        for (Eigen::Index m = 0; m < p.cols() && !sees; ++m) {
+          if (!p.col(m).allFinite()) continue;
+          Eigen::Vector2d px;
+          sees = cam.Project(p.col(m), &px) && px.x() >= 0 && px.y() >= 0 && px.x() < cam.width &&
+                 px.y() < cam.height;
+        }
+      }
+      if (!sees) w.views_missing_truth.push_back(v);
+    }
+    if (!w.views_missing_truth.empty()) {
+      w.lines.push_back(fmt::format("{}/cameras.json: view(s) {}: no truth marker projects into the image (camera "
+                                    "facing away from the subject?)",
+                                    dir, JoinInts(w.views_missing_truth)));
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
 Take ReadTake(const std::string& dir) {
-  if (!fs::is_directory(dir)) throw InputError(dir, 0, "", "not a take folder");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir, 0, "", fs::exists(dir, ec) ? "is a file, not a take folder" : "no such take folder");
+  }
   Take take;
   const std::string info_path = dir + "/take.json";
   take.info = ParseTakeInfo(info_path);
@@ -95,76 +192,41 @@ Take ReadTake(const std::string& dir) {
                            " is '" + take.info.views[v] + "'");
     }
   }
+  DetectionsCsvStats stats;
   take.detections = ReadDetectionsCsv(dir + "/detections.csv", take.info.num_frames,
-                                      static_cast<int>(take.info.views.size()));
-  if (fs::exists(dir + "/truth.csv")) {
+                                      static_cast<int>(take.info.views.size()), &stats);
+  if (fs::exists(fs::symlink_status(dir + "/truth.csv", ec))) {
     take.truth = ReadMarkerCsv(dir + "/truth.csv", take.info.num_frames);
   }
   take.subject = ReadBvh(dir + "/subject.bvh", MotionReadOptions{"m", "", 120.0});
+  take.warnings = FindTakeWarnings(take, dir, stats);
   return take;
 }
 
-std::string MakeStagingFolder(const std::string& dir) {
-  fs::path target = fs::absolute(fs::path(dir)).lexically_normal();
-  if (target.filename().empty()) target = target.parent_path();
-  fs::path parent = target.parent_path();
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw InputError(parent.string(), 0, "", "cannot create folder: " + ec.message());
-  for (int i = 0; i < 1000; ++i) {
-    fs::path staged = parent / ("." + target.filename().string() + ".partial." +
-                                std::to_string(::getpid()) + "." + std::to_string(i));
-    if (fs::create_directory(staged, ec)) return staged.string();
-  }
-  throw InputError(parent.string(), 0, "", "cannot create a staging folder");
-}
-
-void CommitStagedFolder(const std::string& staged, const std::string& dir, const char* marker_file) {
-  std::error_code ec;
-  if (fs::exists(dir)) {
-    const bool empty = fs::is_directory(dir) && fs::is_empty(dir);
-    const bool ours = fs::is_directory(dir) && fs::exists(fs::path(dir) / marker_file);
-    if (!empty && !ours) {
-      fs::remove_all(staged, ec);
-      throw InputError(dir, 0, "", std::string("exists and is not a swarmcap output folder (no ") +
-                                       marker_file + "); refusing to replace it");
-    }
-    fs::path old = fs::path(staged).string() + ".old";
-    fs::rename(dir, old, ec);
-    if (ec) {
-      fs::remove_all(staged, ec);
-      throw InputError(dir, 0, "", "cannot move the old folder aside: " + ec.message());
-    }
-    fs::rename(staged, dir, ec);
-    if (ec) {
-      fs::rename(old, dir);  // put the old one back
-      throw InputError(dir, 0, "", "cannot move the new folder into place: " + ec.message());
-    }
-    fs::remove_all(old, ec);
-    return;
-  }
-  fs::rename(staged, dir, ec);
-  if (ec) {
-    fs::remove_all(staged, ec);
-    throw InputError(dir, 0, "", "cannot move the new folder into place");
-  }
-}
-
-void WriteTake(const Take& take, const std::string& dir) {
+void WriteTakeFiles(const Take& take, const OutputFolder& out) {
   SWARMCAP_CHECK(take.rig.num_cameras() == static_cast<int>(take.info.views.size()));
-  const std::string staged = MakeStagingFolder(dir);
-  try {
-    WriteFileAtomically(staged + "/take.json", TakeInfoToJson(take.info).dump(2) + "\n");
-    WriteCamerasJson(take.rig, staged + "/cameras.json");
-    WriteDetectionsCsv(staged + "/detections.csv", take.detections);
-    if (take.truth) WriteMarkerCsv(staged + "/truth.csv", *take.truth);
-    WriteBvh(take.subject, staged + "/subject.bvh");
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(staged, ec);
-    throw;
-  }
-  CommitStagedFolder(staged, dir, "take.json");
+  WriteFileAtomically(out.Path("take.json"),
+                      TakeInfoToJson(take.info).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  WriteCamerasJson(take.rig, out.Path("cameras.json"));
+  WriteDetectionsCsv(out.Path("detections.csv"), take.detections);
+  if (take.truth) WriteMarkerCsv(out.Path("truth.csv"), *take.truth);
+  WriteBvh(take.subject, out.Path("subject.bvh"));
+}
+
+void WriteTake(const Take& take, const std::string& dir, const OutputRule& rule) {
+  OutputFolder out(dir, rule);
+  WriteTakeFiles(take, out);
+  out.Commit();
+}
+
+nlohmann::json TakeWarnings::ToJson() const {
+  return {{"duplicate_detections", duplicate_detections},
+          {"out_of_order_detections", out_of_order_detections},
+          {"no_detections", no_detections},
+          {"empty_views", empty_views},
+          {"frames_without_detections", frames_without_detections},
+          {"views_missing_truth", views_missing_truth},
+          {"count", lines.size()}};
 }
 
 }  // namespace swarmcap

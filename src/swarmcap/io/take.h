@@ -18,6 +18,7 @@
 
 #include "swarmcap/body/skeleton.h"
 #include "swarmcap/camera/rig.h"
+#include "swarmcap/io/output_folder.h"
 #include "swarmcap/io/take_files.h"
 
 namespace swarmcap {
@@ -33,33 +34,48 @@ struct TakeInfo {
   nlohmann::json synthesis = nlohmann::json::object();  // settings + seed; empty if real
 };
 
+// The largest take ReadTake accepts (take.json's `frames`, and frames x
+// views), checked before anything is allocated for it.
+inline constexpr int kMaxTakeFrames = 1000000;
+inline constexpr long kMaxTakeFrameViews = 16000000;
+inline constexpr int kMaxTakeViews = 256;
+
+// Valid but suspicious things ReadTake found: each is one warning line, and
+// the counts go into the summaries (track's summary.json "take_warnings").
+struct TakeWarnings {
+  long duplicate_detections = 0;          // detections.csv rows given twice
+  long out_of_order_detections = 0;       // rows whose frame goes back
+  bool no_detections = false;             // detections.csv holds only its header
+  std::vector<int> empty_views;           // views without a single detection
+  int frames_without_detections = 0;      // frames no view detected anything in
+  std::vector<int> views_missing_truth;   // views none of the truth markers projects into
+  std::vector<std::string> lines;         // the warnings, one sentence each
+
+  bool empty() const { return lines.empty(); }
+  nlohmann::json ToJson() const;
+};
+
 struct Take {
   TakeInfo info;
   Rig rig;
   Detections detections;
   std::optional<MarkerTrack> truth;
   MotionClip subject;  // skeleton + one calibration frame
+  TakeWarnings warnings;  // filled by ReadTake
 };
 
 // Reads and cross-checks a take folder: take.json fields, cameras.json with
 // one camera per view (same names, same order), detections and truth ids in
-// range. Throws InputError naming the file, line and field.
+// range. Throws InputError naming the file, line and field. Fills
+// take.warnings.
 Take ReadTake(const std::string& dir);
 
-// Writes a take folder without ever leaving a half-written one: everything
-// goes to a sibling temporary folder which then replaces `dir`. An existing
-// `dir` is replaced only when it is empty or is itself a take (holds
-// take.json); anything else is an InputError and nothing is touched.
-void WriteTake(const Take& take, const std::string& dir);
+// Writes a take folder by the output rule of io/output_folder.h (`rule.verb`
+// "synth" unless given): nothing half-written, only the take's files replaced.
+void WriteTake(const Take& take, const std::string& dir, const OutputRule& rule = OutputRule{"synth"});
+// The same into a staged output (the caller checks early and commits).
+void WriteTakeFiles(const Take& take, const OutputFolder& out);
 
 nlohmann::json TakeInfoToJson(const TakeInfo& info);
-
-// Replaces `dir` with the folder `staged` (a sibling written in full), under
-// the same rule as WriteTake. Used by every command that writes a folder.
-void CommitStagedFolder(const std::string& staged, const std::string& dir,
-                        const char* marker_file);
-
-// A fresh sibling folder of `dir` to stage output in.
-std::string MakeStagingFolder(const std::string& dir);
 
 }  // namespace swarmcap

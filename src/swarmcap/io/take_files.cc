@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
+#include <tuple>
 #include <numeric>
 #include <utility>
 
@@ -54,7 +56,7 @@ class CsvFile {
       if (i < got.size() && i < columns.size() && got[i] == columns[i]) continue;
       const std::string field = i < columns.size() ? columns[i] : "header";
       throw InputError(path_, 1, field,
-                       "expected header '" + JoinNames(columns) + "', got '" + lines_[0] + "'");
+                       "expected header '" + JoinNames(columns) + "', got " + QuoteInput(lines_[0]));
     }
     columns_ = columns;
   }
@@ -162,7 +164,7 @@ MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames) {
     const int m = MarkerIndex(name);
     if (m < 0) {
       throw InputError(path, line, "marker",
-                       "unknown marker '" + name + "' (expected one of " + MarkerNameList() + ")");
+                       "unknown marker " + QuoteInput(name) + " (expected one of " + MarkerNameList() + ")");
     }
     auto [it, inserted] = slot_of_frame.emplace(frame, track.size());
     if (inserted) {
@@ -215,8 +217,8 @@ PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q, int num_frame
   for (int i = 0; i < num_q; ++i) columns.push_back(fmt::format("q{}", i));
   if (num_q < 1) {
     throw InputError(path, 1, got.empty() || got[0] != "frame" ? "frame" : "q0",
-                     fmt::format("expected header 'frame,q0,...,q{{N-1}}' with N >= 1, got '{}'",
-                                 JoinNames(got)));
+                     fmt::format("expected header 'frame,q0,...,q{{N-1}}' with N >= 1, got {}",
+                                 QuoteInput(JoinNames(got))));
   }
   csv.CheckHeader(columns);
   if (expected_num_q >= 0 && num_q != expected_num_q) {
@@ -290,7 +292,8 @@ long Detections::TotalCount() const {
   return n;
 }
 
-Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_views) {
+Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_views,
+                             DetectionsCsvStats* stats) {
   SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
   CsvFile csv(path);
   csv.CheckHeader({"frame", "view", "u", "v"});
@@ -301,6 +304,9 @@ Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_vi
   std::vector<Row> rows;
   rows.reserve(csv.NumDataLinesUpperBound());
   std::vector<int> count(static_cast<size_t>(num_frames) * num_views, 0);
+  DetectionsCsvStats st;
+  std::set<std::tuple<int, double, double>> seen;
+  int last_frame = -1;
   csv.ForEachRow([&](int line, const std::vector<std::string_view>& f) {
     const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
     const int view = ParseId(f[1], path, line, "view", num_views, "a view id (integer >= 0)");
@@ -309,7 +315,12 @@ Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_vi
     const int slot = frame * num_views + view;
     rows.push_back({slot, u, v});
     ++count[slot];
+    ++st.rows;
+    if (frame < last_frame && st.out_of_order_rows++ == 0) st.first_out_of_order_line = line;
+    last_frame = frame;
+    if (!seen.emplace(slot, u, v).second && st.duplicate_rows++ == 0) st.first_duplicate_line = line;
   });
+  if (stats) *stats = st;
   Detections det(num_frames, num_views);
   std::vector<int> filled(count.size(), 0);
   for (int f = 0; f < num_frames; ++f) {

@@ -83,10 +83,20 @@ PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q = -1,
 // Checks (programmer error) equal sizes, finite values and unique frames >= 0.
 void WritePoseCsv(const std::string& path, const PoseTrack& track);
 
+// What a detections CSV holds that is valid but suspicious (each becomes a
+// warning of the take, io/take.h).
+struct DetectionsCsvStats {
+  long rows = 0;
+  long duplicate_rows = 0;     // a (frame, view, u, v) row given again
+  long out_of_order_rows = 0;  // a row whose frame is below the previous row's
+  int first_duplicate_line = 0, first_out_of_order_line = 0;
+};
+
 // Reads a detections CSV; frame and view ids must be in [0, num_frames) and
 // [0, num_views) (from take.json). A (frame, view) without rows has zero
-// detections.
-Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_views);
+// detections. `stats` (optional) receives the counts above.
+Detections ReadDetectionsCsv(const std::string& path, int num_frames, int num_views,
+                             DetectionsCsvStats* stats = nullptr);
 // Rows frame-major, then view, then detection order. Checks finite values.
 void WriteDetectionsCsv(const std::string& path, const Detections& detections);
 

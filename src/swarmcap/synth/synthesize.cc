@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <fmt/core.h>
+
 #include "swarmcap/body/body_model.h"
 #include "swarmcap/body/builtin_skeleton.h"
 #include "swarmcap/body/joint_mapping.h"
@@ -26,21 +28,45 @@ bool SynthOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
+  // Ranges: docs/FORMATS.md, "Numeric arguments". Written so that NaN fails.
   if (motion.empty()) return fail("--motion is required");
-  if (rig != "pear16") return fail("unknown rig '" + rig + "' (available: pear16)");
+  if (rig != "pear16") return fail("unknown rig " + QuoteInput(rig) + " (available: pear16)");
+  constexpr int kRigViews = 16;  // Pear16RigOptions::num_cameras
   if (views.empty()) return fail("--views must list at least one view");
-  if (!(fps > 0.0) || !std::isfinite(fps)) return fail("--fps must be positive");
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (views[i] < 0 || views[i] >= kRigViews) {
+      return fail(fmt::format("--views: view {} is not a view of the {} rig (it has views 0..{})", views[i], rig,
+                              kRigViews - 1));
+    }
+    if (std::count(views.begin(), views.begin() + i, views[i]) > 0) {
+      return fail(fmt::format("--views: view {} is listed twice", views[i]));
+    }
+  }
+  if (!(fps > 0.0 && fps <= kMaxSynthFps)) return fail(fmt::format("--fps must be in (0, {:g}], got {:g}", kMaxSynthFps, fps));
   if (!(detection_rate >= 0.0 && detection_rate <= 1.0)) return fail("--detection-rate must be in [0, 1]");
-  if (!(false_positives_pct >= 0.0) || !std::isfinite(false_positives_pct)) return fail("--false-positives must be >= 0");
+  if (!(false_positives_pct >= 0.0 && false_positives_pct <= kMaxFalsePositivesPct)) {
+    return fail(fmt::format("--false-positives must be in [0, {:g}] (percent of the 19 markers per view and frame), "
+                            "got {:g}",
+                            kMaxFalsePositivesPct, false_positives_pct));
+  }
   if (clutter != "uniform" && clutter != "body") return fail("--clutter must be uniform or body");
-  if (!(clutter_sigma_px > 0.0)) return fail("clutter sigma must be positive");
-  if (!(noise_mm >= 0.0) || !std::isfinite(noise_mm)) return fail("--noise-mm must be >= 0");
-  if (!(noise_px >= 0.0) || !std::isfinite(noise_px)) return fail("--noise-px must be >= 0");
-  if (frame_begin < 0) return fail("--frames start must be >= 0");
+  if (!(clutter_sigma_px > 0.0 && clutter_sigma_px <= 1e4)) return fail("clutter sigma must be in (0, 10000] px");
+  if (!(noise_mm >= 0.0 && noise_mm <= kMaxNoise)) return fail(fmt::format("--noise-mm must be in [0, {:g}]", kMaxNoise));
+  if (!(noise_px >= 0.0 && noise_px <= kMaxNoise)) return fail(fmt::format("--noise-px must be in [0, {:g}]", kMaxNoise));
+  if (frame_begin < 0 || frame_begin >= kMaxTakeFrames) {
+    return fail(fmt::format("--frames start must be in [0, {})", kMaxTakeFrames));
+  }
   if (frame_end >= 0 && frame_end <= frame_begin) return fail("--frames A:B needs B > A");
+  if (frame_end > kMaxTakeFrames) return fail(fmt::format("--frames end must be at most {}", kMaxTakeFrames));
   if (truth != "source" && truth != "model") return fail("--truth must be source or model");
-  if (!(builtin_duration_s > 0.0)) return fail("built-in duration must be positive");
-  if (!(margin_px >= 0.0)) return fail("margin must be >= 0");
+  if (!(builtin_duration_s > 0.0 && builtin_duration_s <= kMaxBuiltinDurationS)) {
+    return fail(fmt::format("--duration-s must be in (0, {:g}], got {:g}", kMaxBuiltinDurationS, builtin_duration_s));
+  }
+  if (StartsWith(motion, "builtin:") && builtin_duration_s * fps > kMaxTakeFrames) {
+    return fail(fmt::format("--duration-s {:g} at --fps {:g} gives {:.0f} frames, more than the limit of {}",
+                            builtin_duration_s, fps, builtin_duration_s * fps, kMaxTakeFrames));
+  }
+  if (!(margin_px >= 0.0 && margin_px <= 1e4)) return fail("margin must be in [0, 10000] px");
   return true;
 }
 
@@ -49,17 +75,22 @@ void ParseFrameRange(const std::string& text, int* begin, int* end) {
   *end = -1;
   if (text.empty()) return;
   const size_t colon = text.find(':');
-  if (colon == std::string::npos) throw UsageError("--frames expects A:B, got '" + text + "'");
+  if (colon == std::string::npos) throw UsageError("--frames expects A:B, got " + QuoteInput(text));
   SourceLocation where{"--frames", 0, ""};
   try {
     const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
-    if (!a.empty()) *begin = static_cast<int>(ParseInt(a, where, "a frame number"));
-    if (!b.empty()) *end = static_cast<int>(ParseInt(b, where, "a frame number"));
+    const long lb = a.empty() ? 0 : ParseInt(a, where, "a frame number");
+    const long le = b.empty() ? -1 : ParseInt(b, where, "a frame number");
+    if (lb < 0 || lb >= kMaxTakeFrames || le > kMaxTakeFrames || (!b.empty() && le < 0)) {
+      throw UsageError(fmt::format("--frames A:B needs 0 <= A < B <= {}, got {}", kMaxTakeFrames, QuoteInput(text)));
+    }
+    *begin = static_cast<int>(lb);
+    *end = static_cast<int>(le);
   } catch (const InputError& e) {
     throw UsageError(std::string("--frames: ") + e.message());
   }
   if (*begin < 0 || (*end >= 0 && *end <= *begin)) {
-    throw UsageError("--frames A:B needs 0 <= A < B, got '" + text + "'");
+    throw UsageError("--frames A:B needs 0 <= A < B, got " + QuoteInput(text));
   }
 }
 
@@ -151,6 +182,13 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
   if (clip.info.format == "builtin") {
     motion = clip.motion;
   } else {
+    // Bound the resampled length before it is allocated.
+    const double out_frames = clip.motion.num_frames() * clip.motion.frame_time_s * options.fps;
+    if (!(out_frames <= kMaxTakeFrames)) {
+      throw UsageError(fmt::format("--fps {:g} on {} ({:.1f} s) gives {:.0f} frames, more than the limit of {}",
+                                   options.fps, QuoteInput(options.motion),
+                                   clip.motion.num_frames() * clip.motion.frame_time_s, out_frames, kMaxTakeFrames));
+    }
     ResampleOptions ro;
     ro.fps = options.fps;
     motion = ResampleMotion(skel, clip.motion, clip.info, ro);

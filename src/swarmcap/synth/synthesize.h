@@ -28,6 +28,13 @@
 
 namespace swarmcap {
 
+// Upper bounds of the synthesis settings (docs/FORMATS.md, "Numeric
+// arguments"); the take's length is also bounded by kMaxTakeFrames.
+inline constexpr double kMaxSynthFps = 1000.0;
+inline constexpr double kMaxFalsePositivesPct = 1000.0;  // 190 false detections per view and frame on average
+inline constexpr double kMaxNoise = 1000.0;              // mm or px
+inline constexpr double kMaxBuiltinDurationS = 3600.0;
+
 struct SynthOptions {
   std::string motion;           // a clip path, or builtin:walk|jog|jump|skip|wave|stretch
   std::string skeleton_path;    // the subject's ASF, for an AMC motion

@@ -216,7 +216,7 @@ TEST(Synthesize, WriteTakeRefusesToReplaceAForeignFolder) {
   SynthOptions o;
   o.motion = "builtin:walk";
   o.builtin_duration_s = 0.4;
-  EXPECT_THROW(WriteTake(Synthesize(o), dir), InputError);
+  EXPECT_THROW(WriteTake(Synthesize(o), dir), UsageError);
   EXPECT_EQ(Slurp(dir + "/precious.txt"), "keep me");
   // No staging folder is left behind.
   for (const auto& e : fs::directory_iterator(fs::path(dir).parent_path())) {

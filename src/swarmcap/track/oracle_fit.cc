@@ -41,33 +41,34 @@ OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model, const M
   return out;
 }
 
-void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
-                         const std::vector<double>& fitness, const std::vector<long>& evaluations,
-                         const std::vector<double>& ms, const nlohmann::json& summary,
-                         const MotionClip* motion) {
+void WriteEstimateFiles(const OutputFolder& out, const PoseTrack& poses, const MarkerTrack& markers,
+                        const std::vector<double>& fitness, const std::vector<long>& evaluations,
+                        const std::vector<double>& ms, const nlohmann::json& summary,
+                        const MotionClip* motion) {
   SWARMCAP_CHECK(poses.size() == markers.size());
   SWARMCAP_CHECK(fitness.size() == static_cast<size_t>(poses.size()));
   SWARMCAP_CHECK(evaluations.size() == fitness.size() && ms.size() == fitness.size());
-  const std::string staged = MakeStagingFolder(dir);
-  try {
-    WritePoseCsv(staged + "/poses.csv", poses);
-    WriteMarkerCsv(staged + "/markers.csv", markers);
-    if (motion) WriteBvh(*motion, staged + "/motion.bvh");
-    std::string frames = "frame,fitness,evaluations,ms\n";
-    char buf[128];
-    for (int i = 0; i < poses.size(); ++i) {
-      std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f\n", poses.frames[i], fitness[i],
-                    evaluations[i], ms[i]);
-      frames += buf;
-    }
-    WriteFileAtomically(staged + "/frames.csv", frames);
-    WriteFileAtomically(staged + "/summary.json", summary.dump(2) + "\n");
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove_all(staged, ec);
-    throw;
+  WritePoseCsv(out.Path("poses.csv"), poses);
+  WriteMarkerCsv(out.Path("markers.csv"), markers);
+  if (motion) WriteBvh(*motion, out.Path("motion.bvh"));
+  std::string frames = "frame,fitness,evaluations,ms\n";
+  char buf[128];
+  for (int i = 0; i < poses.size(); ++i) {
+    std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f\n", poses.frames[i], fitness[i], evaluations[i], ms[i]);
+    frames += buf;
   }
-  CommitStagedFolder(staged, dir, "summary.json");
+  WriteFileAtomically(out.Path("frames.csv"), frames);
+  WriteFileAtomically(out.Path("summary.json"),
+                      summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+}
+
+void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
+                         const std::vector<double>& fitness, const std::vector<long>& evaluations,
+                         const std::vector<double>& ms, const nlohmann::json& summary,
+                         const MotionClip* motion, const OutputRule& rule) {
+  OutputFolder out(dir, rule);
+  WriteEstimateFiles(out, poses, markers, fitness, evaluations, ms, summary, motion);
+  out.Commit();
 }
 
 }  // namespace swarmcap

@@ -36,10 +36,16 @@ OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model,
 
 // Writes a tracker-style output folder (poses.csv, markers.csv, frames.csv
 // with `frame,fitness,evaluations,ms`, summary.json, and motion.bvh when
-// `motion` is given) without leaving a half-written one.
+// `motion` is given) by the output rule of io/output_folder.h (verb "fit"
+// unless given): nothing half-written, nothing but these files replaced.
 void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
                          const std::vector<double>& fitness, const std::vector<long>& evaluations,
                          const std::vector<double>& ms, const nlohmann::json& summary,
-                         const MotionClip* motion = nullptr);
+                         const MotionClip* motion = nullptr, const OutputRule& rule = OutputRule{"fit"});
+// The same files into a staged output (the caller checked early and commits).
+void WriteEstimateFiles(const OutputFolder& out, const PoseTrack& poses, const MarkerTrack& markers,
+                        const std::vector<double>& fitness, const std::vector<long>& evaluations,
+                        const std::vector<double>& ms, const nlohmann::json& summary,
+                        const MotionClip* motion = nullptr);
 
 }  // namespace swarmcap

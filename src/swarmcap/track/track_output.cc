@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <fmt/core.h>
+
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/io/bvh.h"
 #include "swarmcap/track/oracle_fit.h"
@@ -183,8 +185,8 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   return j;
 }
 
-void WriteTrackFolder(const std::string& dir, const TrackResult& result, const MotionClip& motion,
-                      const nlohmann::json& summary) {
+void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const MotionClip& motion,
+                     const nlohmann::json& summary) {
   SWARMCAP_CHECK(result.poses.size() == result.markers.size());
   SWARMCAP_CHECK(result.frames.size() == static_cast<size_t>(result.poses.size()));
   std::vector<double> fitness, ms;
@@ -194,21 +196,40 @@ void WriteTrackFolder(const std::string& dir, const TrackResult& result, const M
     evaluations.push_back(f.evaluations);
     ms.push_back(f.ms);
   }
-  WriteEstimateFolder(dir, result.poses, result.markers, fitness, evaluations, ms, summary, &motion);
+  WriteEstimateFiles(out, result.poses, result.markers, fitness, evaluations, ms, summary, &motion);
 }
 
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path,
-                              const TrackProgress& progress) {
+                              const TrackProgress& progress, const OutputRule& rule) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
+  OutputRule r = rule;
+  r.inputs.push_back(take_dir);
+  if (!mapping_path.empty()) r.inputs.push_back(mapping_path);
+  OutputFolder out(out_dir, r);
   const Take take = ReadTake(take_dir);
   if (options.init == "truth" && !take.truth) {
     throw InputError(take_dir + "/truth.csv", 0, "",
                      "--init truth needs the take's ground truth; this take has none (use --init auto)");
   }
+  if (take.truth) {
+    // The evaluation after the tracking needs the truth of every frame.
+    std::vector<char> has(take.info.num_frames, 0);
+    for (int f : take.truth->frames) has[f] = 1;
+    const auto missing = std::find(has.begin(), has.end(), 0);
+    if (missing != has.end()) {
+      throw InputError(take_dir + "/take.json", 0, "frames",
+                       fmt::format("the take has {} frames but truth.csv has none for frame {} ({} of {} frames "
+                                   "without truth); correct take.json's frames, or remove truth.csv to track "
+                                   "without an evaluation (--init auto)",
+                                   take.info.num_frames, missing - has.begin(),
+                                   std::count(has.begin(), has.end(), 0), take.info.num_frames));
+    }
+  }
   const BodyModel model = BuildTakeBodyModel(take, mapping_path);
   TrackReport report;
+  report.warnings = take.warnings;
   report.result = TrackTake(take, model, options, progress);
   if (take.truth) {
     EvalOptions eo;
@@ -220,8 +241,10 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
   report.summary["take"] = take_dir;
   report.summary["lock_rule"] = LockRuleName(model.lock_rule());
   report.summary["joint_mapping"] = model.mapping().method;
+  report.summary["take_warnings"] = take.warnings.ToJson();
   const MotionClip motion = EstimateMotionClip(model, take.subject, report.result.poses, take.info.fps);
-  WriteTrackFolder(out_dir, report.result, motion, report.summary);
+  WriteTrackFiles(out, report.result, motion, report.summary);
+  out.Commit();
   return report;
 }
 

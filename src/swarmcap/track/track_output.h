@@ -46,24 +46,27 @@ double Percentile(std::vector<double> v, double pct);
 // summary.json of a tracking run. `eval` when the take has truth.
 nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult& result, const EvalResult* eval);
 
-// Writes the output folder above without ever leaving a half-written one
-// (a staged sibling folder is committed; an existing `dir` is replaced only
-// when it is empty or holds summary.json).
-void WriteTrackFolder(const std::string& dir, const TrackResult& result, const MotionClip& motion,
-                      const nlohmann::json& summary);
+// Writes the output folder above into a staged output (io/output_folder.h).
+void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const MotionClip& motion,
+                     const nlohmann::json& summary);
 
 struct TrackReport {
   TrackResult result;
   std::optional<EvalResult> eval;  // against truth, when the take has it
   nlohmann::json summary;
+  TakeWarnings warnings;           // the take's (io/take.h)
 };
 
-// Reads the take, builds its body model (mapping_path: optional joint
-// mapping JSON), tracks it and writes `out_dir`. Every input problem is
-// found before anything is written. Throws UsageError for bad options,
-// InputError for a bad take.
+// Checks the output folder (by `rule`, verb "track" unless given; the take
+// and the mapping count as inputs), reads the take, builds its body model
+// (mapping_path: optional joint mapping JSON), tracks it and writes
+// `out_dir`. Every problem of the options, the output folder and the take
+// (truth.csv lacking frames of take.json included) is found before the
+// tracking starts. Throws UsageError for bad options or a refused output,
+// InputError for a bad take. The take's warnings are in summary
+// "take_warnings" and in TrackReport::warnings.
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path = "",
-                              const TrackProgress& progress = {});
+                              const TrackProgress& progress = {}, const OutputRule& rule = OutputRule{"track"});
 
 }  // namespace swarmcap

@@ -1,5 +1,7 @@
 #include "swarmcap/track/tracker.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <chrono>
 #include <limits>
@@ -102,6 +104,56 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (threads < 1) return fail("threads must be >= 1");
   if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
+  return CheckUpperBounds(error);
+}
+
+// The upper ends of the ranges in docs/FORMATS.md ("Numeric arguments"):
+// no value a user types makes a run hang, allocate without bound or
+// overflow. The flags named are those of `swarmcap track`.
+bool TrackerOptions::CheckUpperBounds(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  auto in = [](double x, double lo, double hi) { return x >= lo && x <= hi; };
+  if (threads > kMaxThreads) {
+    return fail(fmt::format("--threads must be in [1, {}], got {}", kMaxThreads, threads));
+  }
+  for (int s = 0; s < kNumPartitions; ++s) {
+    if (particles[s] > kMaxParticles) {
+      return fail(fmt::format("--particles (stage {}) must be in [1, {}], got {}", kStageNames[s], kMaxParticles,
+                              particles[s]));
+    }
+    if (iterations[s] > kMaxIterations) {
+      return fail(fmt::format("--iterations (stage {}) must be in [1, {}], got {}", kStageNames[s], kMaxIterations,
+                              iterations[s]));
+    }
+  }
+  long budget = 0;
+  for (const StageBudget& b : Budgets()) budget += b.evaluations();
+  if (budget > kMaxEvaluationsPerFrame) {
+    return fail(fmt::format("particles x iterations over the stages is {} evaluations per frame, more than the "
+                            "limit of {}",
+                            budget, kMaxEvaluationsPerFrame));
+  }
+  if (!in(sigma_angle_rad, 0, 10)) return fail("--sigma-angle-rad must be in (0, 10]");
+  if (!in(sigma_translation_m, 0, 10)) return fail("--sigma-translation-m must be in (0, 10]");
+  if (!in(p0_scale, 0, 100)) return fail("--p0-scale must be in [0, 100]");
+  if (!in(point_prior_weight, 0, 1e6)) return fail("--point-prior must be in [0, 1e6]");
+  if (!in(likelihood.gate_px, 0, 1e4)) return fail("--gate-px must be in (0, 10000]");
+  if (!in(likelihood.kernel_scale_px, 0, 1e4)) return fail("--kernel-scale-px must be in (0, 10000]");
+  if (!in(likelihood.epipolar_weight, 0, 1e6)) return fail("--epipolar-weight must be in [0, 1e6]");
+  if (refine_options.max_iterations > 1000) return fail("--refine-iterations must be in [1, 1000]");
+  if (!in(refine_options.gate_px, 0, 1e4)) return fail("--refine-gate-px must be in (0, 10000]");
+  if (!in(refine_options.huber_px, 0, 1e4)) return fail("--refine-kernel-px must be in (0, 10000]");
+  if (recovery_sweeps > 100) return fail("--recovery-sweeps must be in [0, 100]");
+  if (!in(recovery_ratio, 1, 1e6)) return fail("--recovery-ratio must be in [1, 1e6]");
+  if (auto_init.yaw_hypotheses > 360) return fail("--init-hypotheses must be in [1, 360]");
+  if (auto_init.rounds > 100) return fail("--init-rounds must be in [1, 100]");
+  if (auto_init.final_rounds > 100) return fail("--init-final-rounds must be in [0, 100]");
+  if (!in(auto_init.start_sigma_scale, 1, 100)) return fail("--init-sigma-scale must be in [1, 100]");
+  if (!(auto_init.wide_gate_px <= 1e4)) return fail("--init-gate-px must be at most 10000 (<= 0: unchanged)");
+  if (!in(auto_init.point_prior_weight, 0, 1e6)) return fail("--init-point-weight must be in [0, 1e6]");
   return true;
 }
 

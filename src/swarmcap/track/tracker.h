@@ -104,6 +104,13 @@ std::string TrackerAlgorithmNames();
 // Whether this build can run it (the pagmo ones need pagmo2).
 bool TrackerAlgorithmAvailable(const TrackerAlgorithm& algorithm);
 
+// Upper bounds of the tracker's settings (docs/FORMATS.md, "Numeric
+// arguments"), checked by TrackerOptions::IsValid.
+inline constexpr int kMaxThreads = 256;
+inline constexpr int kMaxParticles = 10000;
+inline constexpr int kMaxIterations = 10000;
+inline constexpr long kMaxEvaluationsPerFrame = 10000000;
+
 struct TrackerOptions {
   // The search: a name of TrackerAlgorithms() that this build can run.
   std::string algorithm = "apso";
@@ -184,6 +191,8 @@ struct TrackerOptions {
   static TrackerOptions Paper();
 
   bool IsValid(std::string* error) const;
+  // The upper ends of the ranges (part of IsValid).
+  bool CheckUpperBounds(std::string* error) const;
   // The preset's budgets with the overrides applied (the options must be valid).
   StageBudgets Budgets() const;
   // Whether the algorithm searches the six stages (apso, classic-pso,

@@ -609,7 +609,7 @@ TEST(TrackOutput, ABadTakeLeavesNothingBehind) {
   WriteTake(fx->take, take_dir);
   fs::create_directories(out);
   WriteFileAtomically(out + "/notes.txt", "mine");
-  EXPECT_THROW(TrackTakeToFolder(take_dir, out, o), InputError);
+  EXPECT_THROW(TrackTakeToFolder(take_dir, out, o), UsageError);
   EXPECT_EQ(ReadFileToString(out + "/notes.txt"), "mine");
   EXPECT_EQ(CountEntries(root), 2);
   fs::remove_all(root);

@@ -4,23 +4,32 @@
 #include <cstdlib>
 #include <string_view>
 
+#include "swarmcap/util/text.h"
+
 namespace swarmcap {
 namespace {
 std::string Format(const SourceLocation& where, const std::string& message) {
   std::string out;
   out.reserve(where.file.size() + where.field.size() + message.size() + 32);
-  out.append(where.file.empty() ? std::string_view("<input>") : std::string_view(where.file));
-  if (where.line > 0) {
-    out.push_back(':');
-    out.append(std::to_string(where.line));
+  // Every part may come from the input: escaped and bounded, so that no raw
+  // byte or huge token reaches the terminal (readers quote what they echo
+  // with QuoteInput, which cuts it to 60 characters).
+  if (!where.file.empty()) {
+    out.append(EscapeForTerminal(where.file, 300));
+    if (where.line > 0) {
+      out.push_back(':');
+      out.append(std::to_string(where.line));
+    }
+    out.append(": ");
   }
-  out.append(": ");
   if (!where.field.empty()) {
     out.append("field '");
-    out.append(where.field);
+    out.append(EscapeForTerminal(where.field, 80));
     out.append("': ");
   }
-  out.append(message);
+  bool cut = false;
+  out.append(EscapeForTerminal(message, 2000, &cut));
+  if (cut) out.append("...");
   return out;
 }
 }  // namespace

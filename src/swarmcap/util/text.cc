@@ -1,5 +1,7 @@
 #include "swarmcap/util/text.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -7,18 +9,122 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 namespace swarmcap {
 
-std::string ReadFileToString(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, "", "cannot open file for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(path, 0, "", "read error");
-  return ss.str();
+std::string ReadFileToString(const std::string& path, const ReadLimits& limits) {
+  if (path.empty()) throw InputError("(empty file name)", 0, "", "no file given");
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    throw InputError(path, 0, "", err == ENOENT ? std::string("no such file") : std::string("cannot open file: ") + std::strerror(err));
+  }
+  if (S_ISDIR(st.st_mode)) throw InputError(path, 0, "", "is a folder, not a file");
+  if (!S_ISREG(st.st_mode)) throw InputError(path, 0, "", "is not a regular file (a device, FIFO or socket); refused");
+  if (st.st_size > limits.max_bytes) {
+    throw InputError(path, 0, "", "is " + std::to_string(st.st_size) + " bytes, more than the limit of " +
+                                      std::to_string(limits.max_bytes) + " bytes");
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw InputError(path, 0, "", std::string("cannot open file: ") + std::strerror(errno));
+  std::string text;
+  text.reserve(static_cast<size_t>(st.st_size));
+  char buf[65536];
+  while (true) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw InputError(path, 0, "", std::string("read error: ") + std::strerror(err));
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<size_t>(n));
+    if (static_cast<long long>(text.size()) > limits.max_bytes) {
+      ::close(fd);
+      throw InputError(path, 0, "", "grew past the limit of " + std::to_string(limits.max_bytes) + " bytes");
+    }
+  }
+  ::close(fd);
+  if (StartsWith(text, "\xEF\xBB\xBF")) text.erase(0, 3);  // UTF-8 byte-order mark
+  if (StartsWith(text, std::string_view("\xFF\xFE\0\0", 4)) || StartsWith(text, std::string_view("\0\0\xFE\xFF", 4))) {
+    throw InputError(path, 1, "", "is UTF-32 text (byte-order mark); save it as UTF-8");
+  }
+  if (StartsWith(text, "\xFF\xFE") || StartsWith(text, "\xFE\xFF")) {
+    throw InputError(path, 1, "", "is UTF-16 text (byte-order mark); save it as UTF-8");
+  }
+  long long line_start = 0;
+  int line = 1;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i == text.size() || text[i] == '\n') {
+      if (static_cast<long long>(i) - line_start > limits.max_line_bytes) {
+        throw InputError(path, line, "", "line is longer than the limit of " +
+                                             std::to_string(limits.max_line_bytes) + " bytes");
+      }
+      line_start = static_cast<long long>(i) + 1;
+      ++line;
+    }
+  }
+  return text;
+}
+
+std::string EscapeForTerminal(std::string_view text, size_t max_chars, bool* cut) {
+  std::string out;
+  size_t chars = 0, i = 0;
+  static const char* const kHex = "0123456789abcdef";
+  auto hex = [&](unsigned char c) {
+    out += "\\x";
+    out += kHex[c >> 4];
+    out += kHex[c & 15];
+  };
+  while (i < text.size() && chars < max_chars) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    ++chars;
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      hex(c);
+    } else if (c < 0x80) {
+      out += static_cast<char>(c);
+    } else {
+      // A well-formed UTF-8 sequence passes whole; any other byte is escaped.
+      const size_t len = (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+      bool ok = len > 0 && c >= 0xC2 && c <= 0xF4 && i + len <= text.size();
+      for (size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+      if (ok) {
+        out.append(text.substr(i, len));
+        i += len;
+        continue;
+      }
+      hex(c);
+    }
+    ++i;
+  }
+  if (cut) *cut = i < text.size();
+  return out;
+}
+
+std::string JsonErrorText(const std::exception& e) {
+  std::string s = e.what();
+  if (StartsWith(s, "[json.exception.")) {
+    const size_t close = s.find("] ");
+    if (close != std::string::npos) s.erase(0, close + 2);
+  }
+  return s;
+}
+
+std::string QuoteInput(std::string_view text, size_t max_chars) {
+  bool cut = false;
+  std::string out = "'" + EscapeForTerminal(text, max_chars, &cut) + "'";
+  if (cut) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
 }
 
 void WriteFileAtomically(const std::string& path, const std::string& contents) {
@@ -108,10 +214,10 @@ double ParseDouble(std::string_view token, const SourceLocation& where,
   char* end = nullptr;
   double v = std::strtod(t.c_str(), &end);
   if (end != t.c_str() + t.size() || errno == ERANGE) {
-    throw InputError(where, std::string("expected ") + what + ", got '" + t + "'");
+    throw InputError(where, std::string("expected ") + what + ", got " + QuoteInput(t));
   }
   if (!allow_nonfinite && !std::isfinite(v)) {
-    throw InputError(where, std::string("expected ") + what + " (finite), got '" + t + "'");
+    throw InputError(where, std::string("expected ") + what + " (finite), got " + QuoteInput(t));
   }
   return v;
 }
@@ -123,7 +229,7 @@ long ParseInt(std::string_view token, const SourceLocation& where, const char* w
   char* end = nullptr;
   long v = std::strtol(t.c_str(), &end, 10);
   if (end != t.c_str() + t.size() || errno == ERANGE) {
-    throw InputError(where, std::string("expected ") + what + ", got '" + t + "'");
+    throw InputError(where, std::string("expected ") + what + ", got " + QuoteInput(t));
   }
   return v;
 }

@@ -2,6 +2,7 @@
 // reader (BVH, ASF/AMC, CSV, calibration files).
 #pragma once
 
+#include <exception>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -10,8 +11,31 @@
 
 namespace swarmcap {
 
-// Reads a whole file; throws InputError naming the file when it cannot.
-std::string ReadFileToString(const std::string& path);
+// Limits of every reader (docs/FORMATS.md, "Limits"): a file larger than
+// max_bytes or with a line longer than max_line_bytes is refused before it
+// is parsed, so no input can make a reader allocate without bound.
+struct ReadLimits {
+  long long max_bytes = 1LL << 30;      // 1 GiB
+  long long max_line_bytes = 1LL << 20;  // 1 MiB
+};
+
+// Reads a whole regular file; throws InputError naming the file when it
+// cannot, when it is a folder, a device, a FIFO or a socket (refused without
+// opening it, so nothing blocks), when it exceeds `limits`, or when it is
+// UTF-16/UTF-32 text (named by its byte-order mark). A UTF-8 byte-order mark
+// is removed, so every reader sees the text after it.
+std::string ReadFileToString(const std::string& path, const ReadLimits& limits = {});
+
+// `text` as it may be echoed in a message: bytes that are not printable
+// UTF-8 written as \xNN (\n, \r, \t as such), cut after max_chars
+// characters with "... (N bytes)" appended, in single quotes.
+std::string QuoteInput(std::string_view text, size_t max_chars = 60);
+// An nlohmann::json exception's what() without its "[json.exception.x.N] "
+// prefix (the text a user is shown; the library's name and code are not).
+std::string JsonErrorText(const std::exception& e);
+
+// The same escaping without quotes; *cut (optional) says whether it was cut.
+std::string EscapeForTerminal(std::string_view text, size_t max_chars, bool* cut = nullptr);
 
 // Writes `contents` to `path` atomically: a temporary file beside it is
 // written, flushed and renamed, so a failure never leaves half a file.

@@ -60,6 +60,7 @@ bool RenderOptions::IsValid(std::string* error) const {
     return false;
   };
   if (frames.empty()) return fail("frames: at least one frame is needed");
+  if (frames.size() > 1000) return fail("frames: at most 1000 frames at once");
   for (int f : frames) {
     if (f < 0) return fail(fmt::format("frames: {} is negative", f));
   }
@@ -68,7 +69,7 @@ bool RenderOptions::IsValid(std::string* error) const {
     if (v < 0) return fail(fmt::format("views: {} is negative", v));
   }
   if (HasRepeats(views)) return fail("views: a view is listed twice");
-  if (!(threshold_mm > 0) || !std::isfinite(threshold_mm)) return fail("threshold_mm must be > 0");
+  if (!(threshold_mm > 0 && threshold_mm <= 1e6)) return fail("--threshold-mm must be in (0, 1e6]");
   SceneCamera scene;
   scene.width = scene_width;
   scene.height = scene_height;
@@ -145,8 +146,9 @@ RenderSummary RenderTake(const Take& take, const MarkerTrack& estimate, const Re
     return nullptr;
   };
 
-  const std::string staged = MakeStagingFolder(out_dir);
-  try {
+  OutputFolder out(out_dir, OutputRule{"render", options.force, options.inputs});
+  const std::string& staged = out.staging();
+  {
     nlohmann::json manifest;
     manifest["format"] = "swarmcap-render";
     manifest["version"] = 1;
@@ -191,13 +193,10 @@ RenderSummary RenderTake(const Take& take, const MarkerTrack& estimate, const Re
                                     {"scene", rf.scene_file}});
       summary.frames.push_back(std::move(rf));
     }
-    WriteFileAtomically(staged + "/" + kRenderMarkerFile, manifest.dump(2) + "\n");
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(staged, ec);
-    throw;
+    WriteFileAtomically(staged + "/" + kRenderMarkerFile,
+                        manifest.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   }
-  CommitStagedFolder(staged, out_dir, kRenderMarkerFile);
+  out.Commit();
   return summary;
 }
 
@@ -205,11 +204,15 @@ RenderSummary RenderFolders(const std::string& take_dir, const std::string& esti
                             const RenderOptions& options, const std::string& out_dir) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError("render: " + error);
+  RenderOptions o = options;
+  o.inputs.push_back(take_dir);
+  o.inputs.push_back(estimate_dir);
+  CheckOutputFolder(out_dir, OutputRule{"render", o.force, o.inputs});
   const Take take = ReadTake(take_dir);
   const std::string markers = (fs::path(estimate_dir) / "markers.csv").string();
   if (!fs::is_directory(estimate_dir)) throw InputError(estimate_dir, 0, "", "not a folder (an estimate folder)");
   const MarkerTrack estimate = ReadMarkerCsv(markers, take.info.num_frames);
-  return RenderTake(take, estimate, options, out_dir, (fs::path(take_dir) / "take.json").string(), markers);
+  return RenderTake(take, estimate, o, out_dir, (fs::path(take_dir) / "take.json").string(), markers);
 }
 
 }  // namespace swarmcap::viz

@@ -1,8 +1,7 @@
 // `swarmcap render`: PNG pictures of a tracking result at chosen frames.
 //
-// The output folder (written whole or not at all, like every swarmcap
-// folder; an existing one is replaced only when empty or holding
-// render.json):
+// The output folder (by the output rule of io/output_folder.h, verb
+// "render": nothing half-written, only these files replaced):
 //   frame_FFFF_view_V.png  one per (frame, view): the view's detections, the
 //                          truth and the estimated skeleton projected
 //                          (viz/draw.h DrawCameraView), camera size
@@ -28,6 +27,8 @@ struct RenderOptions {
   double threshold_mm = 100.0;  // the eval's match threshold (only for render.json's MMTA)
   int scene_width = 640;    // the 3-D view's size (pixels), [16, 8192]
   int scene_height = 640;
+  bool force = false;               // --force (io/output_folder.h)
+  std::vector<std::string> inputs;  // paths read, that the output may not overlap
 
   bool IsValid(std::string* error) const;
 };
@@ -51,8 +52,8 @@ struct RenderSummary {
 // Throws UsageError when !options.IsValid(), and InputError (nothing
 // written, no output folder left behind) for a frame not in the take (field
 // "frames", label take_label), a frame the estimate lacks (field "frame",
-// estimate_label), a view the take does not have (field "views"), and for
-// an output folder it may not replace.
+// estimate_label), a view the take does not have (field "views"); and
+// UsageError, before drawing, for an output folder it may not write.
 RenderSummary RenderTake(const Take& take, const MarkerTrack& estimate, const RenderOptions& options,
                          const std::string& out_dir, const std::string& take_label = "take",
                          const std::string& estimate_label = "estimate");

@@ -241,9 +241,15 @@ TEST(Render, RefusesToReplaceAFolderThatIsNotARender) {
   RenderOptions o;
   o.frames = {1};
   o.views = {0};
-  EXPECT_THROW(RenderTake(take, *take.truth, o, out), InputError);
+  EXPECT_THROW(RenderTake(take, *take.truth, o, out), UsageError);
   EXPECT_TRUE(fs::exists(out + "/keep.txt"));
   EXPECT_FALSE(fs::exists(out + "/" + ViewFileName(1, 0)));
+  // With force the render's files join the user's, which stay.
+  o.force = true;
+  RenderTake(take, *take.truth, o, out);
+  EXPECT_TRUE(fs::exists(out + "/keep.txt"));
+  EXPECT_TRUE(fs::exists(out + "/" + ViewFileName(1, 0)));
+  o.force = false;
   // A previous render is replaced.
   fs::remove_all(out);
   RenderTake(take, *take.truth, o, out);
