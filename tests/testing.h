@@ -32,3 +32,24 @@ inline std::string SharedMocapDir() {
   if (dir_var.empty()) {                                                      \
     GTEST_SKIP() << "../shared/data/mocap not found (set SWARMCAP_MOCAP_DIR)"; \
   }
+
+namespace swarmcap::testing {
+
+// The shared real-marker folder ../shared/data/markers (C3D files);
+// $SWARMCAP_MARKERS_DIR overrides. Empty when it does not exist.
+inline std::string SharedMarkersDir() {
+  if (const char* env = std::getenv("SWARMCAP_MARKERS_DIR")) {
+    if (std::filesystem::is_directory(env)) return env;
+  }
+  std::string dir = SourceDir() + "/../shared/data/markers";
+  return std::filesystem::is_directory(dir) ? dir : std::string();
+}
+
+}  // namespace swarmcap::testing
+
+// Skips the current test when the shared markers folder is missing.
+#define SWARMCAP_REQUIRE_SHARED_MARKERS(dir_var)                                   \
+  std::string dir_var = ::swarmcap::testing::SharedMarkersDir();                   \
+  if (dir_var.empty()) {                                                           \
+    GTEST_SKIP() << "../shared/data/markers not found (set SWARMCAP_MARKERS_DIR)"; \
+  }
