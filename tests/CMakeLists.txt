@@ -7,4 +7,13 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
   add_dependencies(cli_test swarmcap)
   gtest_discover_tests(cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+  # info on C3D files and the export verb; reads what they write with the library.
+  add_executable(c3d_cli_test c3d_cli_test.cc)
+  target_link_libraries(c3d_cli_test PRIVATE swarmcap::swarmcap GTest::gtest GTest::gtest_main
+                        nlohmann_json::nlohmann_json swarmcap_options)
+  target_compile_definitions(c3d_cli_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
+  target_include_directories(c3d_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(c3d_cli_test swarmcap)
+  gtest_discover_tests(c3d_cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()

@@ -1,4 +1,6 @@
 // swarmcap info [FILE]: what a motion or calibration file is.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -13,6 +15,9 @@
 #include "swarmcap/body/source_markers.h"
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/exe/commands.h"
+#include "swarmcap/body/marker_set.h"
+#include "swarmcap/io/c3d.h"
+#include "swarmcap/io/vsk.h"
 #include "swarmcap/io/motion_io.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
@@ -25,6 +30,7 @@ struct InfoArgs {
   std::string skeleton;
   std::string units;
   std::string mapping;
+  std::string markerset;
   bool json = false;
 };
 
@@ -37,6 +43,177 @@ bool IsMotionFile(const std::string& path) {
 }
 
 nlohmann::ordered_json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+bool HasExtension(const std::string& path, const char* ext) {
+  const std::string lower = ToLower(path);
+  const std::string e(ext);
+  return lower.size() >= e.size() && lower.compare(lower.size() - e.size(), e.size(), e) == 0;
+}
+
+double Pct(size_t part, size_t whole) {
+  return whole == 0 ? 0.0 : 100.0 * static_cast<double>(part) / static_cast<double>(whole);
+}
+
+nlohmann::ordered_json C3dInfo(const C3dData& c) {
+  const std::vector<C3dPointKind> kinds = ClassifyPoints(c);
+  nlohmann::ordered_json labels = nlohmann::ordered_json::array(), names = nlohmann::ordered_json::array();
+  std::vector<std::string> prefixes;
+  size_t missing = 0, marker_samples = 0, marker_missing = 0;
+  int counts[4] = {0, 0, 0, 0};
+  for (int p = 0; p < c.num_points; ++p) {
+    const auto k = kinds[static_cast<size_t>(p)];
+    ++counts[static_cast<int>(k)];
+    const std::string& l = c.labels[static_cast<size_t>(p)];
+    const std::string prefix = SubjectPrefix(l);
+    if (!prefix.empty() && std::find(prefixes.begin(), prefixes.end(), prefix) == prefixes.end()) {
+      prefixes.push_back(prefix);
+    }
+    if (k != C3dPointKind::kMarker) continue;
+    labels.push_back(l);
+    names.push_back(StripSubjectPrefix(l));
+  }
+  for (int f = 0; f < c.num_frames; ++f) {
+    for (int p = 0; p < c.num_points; ++p) {
+      const bool m = c.Missing(f, p);
+      missing += m;
+      if (kinds[static_cast<size_t>(p)] == C3dPointKind::kMarker) {
+        ++marker_samples;
+        marker_missing += m;
+      }
+    }
+  }
+  nlohmann::ordered_json j;
+  j["kind"] = "markers";
+  j["file"] = c.path;
+  j["format"] = "c3d";
+  j["processor"] = C3dProcessorName(c.processor);
+  j["sample"] = C3dSampleTypeName(c.sample_type);
+  j["point_scale"] = c.point_scale;
+  j["frames"] = c.num_frames;
+  j["first_frame"] = c.first_frame;
+  j["last_frame"] = c.last_frame();
+  j["rate_hz"] = c.rate_hz;
+  j["duration_s"] = c.num_frames / c.rate_hz;
+  j["units"] = c.units;
+  j["points"] = c.num_points;
+  j["markers"] = counts[static_cast<int>(C3dPointKind::kMarker)];
+  j["unlabelled_points"] = counts[static_cast<int>(C3dPointKind::kUnlabelled)];
+  j["model_output_points"] = counts[static_cast<int>(C3dPointKind::kModelOutput)];
+  j["segment_axis_points"] = counts[static_cast<int>(C3dPointKind::kSegmentAxis)];
+  j["labels"] = labels;
+  j["marker_names"] = names;
+  j["subjects"] = prefixes;
+  j["subject_names"] = c.subjects;
+  j["missing_pct"] = Pct(missing, static_cast<size_t>(c.num_frames) * static_cast<size_t>(c.num_points));
+  j["markers_missing_pct"] = Pct(marker_missing, marker_samples);
+  j["analog_channels"] = c.analog_channels;
+  j["analog_rate_hz"] = c.analog_rate_hz;
+  nlohmann::ordered_json events = nlohmann::ordered_json::array();
+  for (const C3dEvent& e : c.events) {
+    events.push_back({{"label", e.label},
+                      {"context", e.context},
+                      {"description", e.description},
+                      {"time_s", e.time_s},
+                      {"frame", static_cast<long>(std::lround(e.time_s * c.rate_hz)) + 1}});
+  }
+  j["events"] = events;
+  return j;
+}
+
+// --markerset: a built-in name, a marker-set JSON or a VSK.
+MarkerSet LoadMarkerSetArg(const std::string& arg) {
+  const auto names = BuiltinMarkerSetNames();
+  if (std::find(names.begin(), names.end(), arg) != names.end()) return BuiltinMarkerSet(arg);
+  if (std::filesystem::exists(arg)) {
+    if (HasExtension(arg, ".vsk")) return ReadVsk(arg).markers;
+    return ReadMarkerSetJson(arg);
+  }
+  return BuiltinMarkerSet(arg);  // throws UsageError listing the names
+}
+
+nlohmann::ordered_json MarkerSetEntriesJson(const MarkerSet& set) {
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (const auto& m : set.markers) {
+    nlohmann::ordered_json e = {{"label", m.label}, {"segment", m.segment}};
+    if (!m.source_segment.empty()) e["source_segment"] = m.source_segment;
+    e["offset_m"] = Vec(m.offset_m);
+    markers.push_back(e);
+  }
+  return markers;
+}
+
+// Which of the recording's markers the set has, which it lacks, and which
+// of the set's markers the recording lacks (reported, never fatal).
+nlohmann::ordered_json MarkerSetMatch(const nlohmann::ordered_json& c3d, const MarkerSet& set) {
+  nlohmann::ordered_json in = nlohmann::ordered_json::array(), out = nlohmann::ordered_json::array(),
+                         absent = nlohmann::ordered_json::array();
+  std::vector<std::string> names;
+  for (const auto& n : c3d["marker_names"]) names.push_back(n.get<std::string>());
+  for (const auto& n : names) (set.Find(n) >= 0 ? in : out).push_back(n);
+  for (const auto& m : set.markers) {
+    if (std::find(names.begin(), names.end(), m.label) == names.end()) absent.push_back(m.label);
+  }
+  return {{"name", set.name}, {"source", set.source}, {"in_set", in}, {"not_in_set", out}, {"set_markers_absent", absent}};
+}
+
+nlohmann::ordered_json VskInfo(const std::string& path) {
+  const VskTemplate vsk = ReadVsk(path);
+  nlohmann::ordered_json j;
+  j["kind"] = "marker-set";
+  j["file"] = path;
+  j["format"] = "vsk";
+  j["name"] = vsk.markers.name;
+  j["parameters"] = vsk.num_parameters;
+  j["segments"] = vsk.segments;
+  j["markers"] = MarkerSetEntriesJson(vsk.markers);
+  return j;
+}
+
+void PrintMarkerSetText(const nlohmann::ordered_json& j) {
+  fmt::print("{}: marker set '{}' ({}), {} markers\n", j["file"].get<std::string>(), j["name"].get<std::string>(),
+             j["format"].get<std::string>(), j["markers"].size());
+  for (const auto& m : j["markers"]) {
+    fmt::print("  {:<8} {:<11} {:<14} {:8.4f} {:8.4f} {:8.4f} m\n", m["label"].get<std::string>(),
+               m["segment"].get<std::string>().empty() ? "-" : m["segment"].get<std::string>(),
+               m.contains("source_segment") ? m["source_segment"].get<std::string>() : "",
+               m["offset_m"][0].get<double>(), m["offset_m"][1].get<double>(), m["offset_m"][2].get<double>());
+  }
+}
+
+void PrintC3dText(const nlohmann::ordered_json& j) {
+  fmt::print("{}: markers (c3d, {} {}), {} frames {}..{} at {:g} Hz ({:.2f} s), units {}\n",
+             j["file"].get<std::string>(), j["processor"].get<std::string>(), j["sample"].get<std::string>(),
+             j["frames"].get<int>(), j["first_frame"].get<int>(), j["last_frame"].get<int>(),
+             j["rate_hz"].get<double>(), j["duration_s"].get<double>(), j["units"].get<std::string>());
+  fmt::print("  points {}: {} labelled markers, {} unlabelled, {} model outputs, {} segment axes\n",
+             j["points"].get<int>(), j["markers"].get<int>(), j["unlabelled_points"].get<int>(),
+             j["model_output_points"].get<int>(), j["segment_axis_points"].get<int>());
+  fmt::print("  missing {:.2f} % of all samples, {:.2f} % of the markers' samples\n", j["missing_pct"].get<double>(),
+             j["markers_missing_pct"].get<double>());
+  std::string subjects;
+  for (const auto& s : j["subjects"]) subjects += " " + s.get<std::string>();
+  fmt::print("  subject prefixes:{}\n", subjects.empty() ? " (none)" : subjects);
+  std::string names;
+  for (const auto& s : j["marker_names"]) names += " " + s.get<std::string>();
+  fmt::print("  markers:{}\n", names);
+  fmt::print("  analog: {} channels at {:g} Hz (skipped)\n", j["analog_channels"].get<int>(),
+             j["analog_rate_hz"].get<double>());
+  if (j.contains("markerset")) {
+    const auto& m = j["markerset"];
+    auto list = [](const nlohmann::ordered_json& a) {
+      std::string out;
+      for (const auto& s : a) out += " " + s.get<std::string>();
+      return out.empty() ? std::string(" (none)") : out;
+    };
+    fmt::print("  marker set {}: {} of the markers in it; not in it:{}; the set's markers not recorded:{}\n",
+               m["name"].get<std::string>(), m["in_set"].size(), list(m["not_in_set"]), list(m["set_markers_absent"]));
+  }
+  fmt::print("  events: {}\n", j["events"].size());
+  for (const auto& e : j["events"]) {
+    fmt::print("    {:<16} {:<8} {:.4f} s (frame {})\n", e["label"].get<std::string>(), e["context"].get<std::string>(),
+               e["time_s"].get<double>(), e["frame"].get<long>());
+  }
+}
 
 nlohmann::ordered_json MotionInfo(const MotionClip& clip, const std::string& mapping_path) {
   nlohmann::ordered_json j;
@@ -155,7 +332,30 @@ void PrintCalibrationText(const nlohmann::ordered_json& j) {
 void RunInfo(const InfoArgs& a) {
   nlohmann::ordered_json j;
   const bool motion = a.file.empty() || IsMotionFile(a.file);
-  if (motion) {
+  if (!a.markerset.empty() && !a.file.empty() && !HasExtension(a.file, ".c3d")) {
+    throw UsageError("--markerset goes with a .c3d file (or with no file: it prints the set)");
+  }
+  if (a.file.empty() && !a.markerset.empty()) {
+    const MarkerSet set = LoadMarkerSetArg(a.markerset);
+    if (a.json) {
+      std::printf("%s", MarkerSetToJson(set).c_str());
+      return;
+    }
+    j = {{"file", set.source}, {"name", set.name}, {"format", "swarmcap-markerset"},
+         {"markers", MarkerSetEntriesJson(set)}};
+    PrintMarkerSetText(j);
+    return;
+  }
+  if (!a.file.empty() && HasExtension(a.file, ".c3d")) {
+    if (!std::filesystem::exists(a.file)) throw InputError(a.file, 0, "", "no such file");
+    j = C3dInfo(ReadC3d(a.file));
+    if (!a.markerset.empty()) j["markerset"] = MarkerSetMatch(j, LoadMarkerSetArg(a.markerset));
+    if (!a.json) PrintC3dText(j);
+  } else if (!a.file.empty() && HasExtension(a.file, ".vsk")) {
+    if (!std::filesystem::exists(a.file)) throw InputError(a.file, 0, "", "no such file");
+    j = VskInfo(a.file);
+    if (!a.json) PrintMarkerSetText(j);
+  } else if (motion) {
     MotionClip clip;
     if (a.file.empty()) {
       clip = BuiltinRestClip();
@@ -182,12 +382,16 @@ void RunInfo(const InfoArgs& a) {
 void AddInfoCommand(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "info", "Describe a motion file (.bvh, .amc with --skeleton, .asf) or a calibration "
+      "info", "Describe a motion file (.bvh, .amc with --skeleton, .asf), a marker recording (.c3d), a Vicon subject "
+              "template (.vsk) or a calibration "
               "(cameras.json, intri.yml/extri.yml, .toml, .qca.txt); without FILE, the built-in skeleton");
-  cmd->add_option("file", args->file, "motion or calibration file");
+  cmd->add_option("file", args->file, "motion, marker (.c3d) or calibration file");
   cmd->add_option("--skeleton", args->skeleton, "the subject's ASF skeleton (needed for an AMC file)");
   cmd->add_option("--units", args->units, "BVH length unit: m|cm|mm|inch|cmu (default: guessed and reported)");
   cmd->add_option("--mapping", args->mapping, "joint-mapping JSON file (model joint -> source joint)");
+  cmd->add_option("--markerset", args->markerset,
+                  "with a .c3d: which of its markers a marker set has (virtual19, plug-in-gait, cmu41, squat53, "
+                  "a marker-set .json or a .vsk); without FILE: print the set");
   cmd->add_flag("--json", args->json, "print JSON (keys documented in README)");
   cmd->callback([args] { RunInfo(*args); });
 }
