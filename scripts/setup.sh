@@ -6,6 +6,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtbb-dev
   libtomlplusplus-dev libgtest-dev libbenchmark-dev
+  libceres-dev
   python3-matplotlib
 )
 # Optional: OpenCV for the viz module and `swarmcap render` (-DSWARMCAP_WITH_OPENCV=ON).

@@ -187,6 +187,61 @@ TEST(Cli, EvalRejectsMissingFramesUnlessAllowed) {
   fs::remove_all(take_short);
 }
 
+std::string ReadAll(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "";
+  std::string s;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), f)) > 0) s.append(buf.data(), n);
+  std::fclose(f);
+  return s;
+}
+
+TEST(Cli, TrackSmoothParsesItsModes) {
+  const std::string take = Tmp("smooth_take"), out = Tmp("smooth_out");
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.4 --noise-mm 10 --seed 2 --out " + take).code, 0);
+  const std::string track = "track --quiet --take " + take + " --particles 10 --iterations 3 --out ";
+  // Bad values: usage errors, before any work, and no output folder.
+  for (const char* bad : {"lag:0", "lag:", "lag:-1", "lag:x", "on", "lag"}) {
+    const Result r = RunCli(track + out + " --smooth " + bad);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
+    EXPECT_NE(r.out.find("--smooth"), std::string::npos) << bad << ": " << r.out;
+    EXPECT_FALSE(fs::exists(out)) << bad;
+  }
+  // The default is offline; the summary records the mode and the solve.
+  Result r = RunCli(track + out + " --json", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["smooth"]["mode"], "offline");
+  EXPECT_EQ(j["smooth"]["solves"].get<int>(), 1);
+  EXPECT_LE(j["smooth"]["cost_after"].get<double>(), j["smooth"]["cost_before"].get<double>());
+  // Any thread count: the same poses.
+  const std::string poses = ReadAll(out + "/poses.csv");
+  EXPECT_FALSE(poses.empty());
+  ASSERT_EQ(RunCli(track + out + " --threads 2").code, 0);
+  EXPECT_EQ(ReadAll(out + "/poses.csv"), poses);
+  r = RunCli(track + out + " --json --smooth lag:3", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["smooth"]["mode"], "lag:3");
+  EXPECT_EQ(j["smooth"]["lag_frames"].get<int>(), 3);
+  EXPECT_EQ(j["smooth"]["solves"].get<int>(), 10);
+  // off: the tracker's poses; --paper: off unless --smooth is given.
+  for (const char* args : {" --smooth off", " --paper"}) {
+    r = RunCli(track + out + " --json" + args, false);
+    ASSERT_EQ(r.code, 0) << args << ": " << r.out;
+    j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["smooth"]["mode"], "off") << args;
+    EXPECT_EQ(j["smooth"]["solves"].get<int>(), 0) << args;
+  }
+  r = RunCli(track + out + " --json --paper --smooth offline", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["smooth"]["mode"], "offline");
+  fs::remove_all(take);
+  fs::remove_all(out);
+}
+
 TEST(Cli, DemoRunsEndToEnd) {
   const std::string out = Tmp("demo");
   const Result r = RunCli("demo --out " + out);

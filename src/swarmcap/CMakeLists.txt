@@ -1,7 +1,7 @@
 # Modules, lowest layer first: a module links only modules listed before it.
-#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> eval -> track -> experiment
+#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> smooth -> eval -> track -> experiment
 #   -> viz (optional, SWARMCAP_WITH_OPENCV) -> exe
-foreach(_m util geometry camera body io optim synth likelihood eval track experiment)
+foreach(_m util geometry camera body io optim synth likelihood smooth eval track experiment)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_m}/CMakeLists.txt)
     add_subdirectory(${_m})
   endif()

@@ -78,7 +78,8 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
 }
 
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
-                          const TrackerOptions& options, const std::string& mapping_path, bool quiet) {
+                          const TrackerOptions& options, const std::string& mapping_path, bool quiet,
+                          const SmootherOptions& smoother) {
   TrackProgress progress;
   const bool bar = !quiet && ::isatty(STDERR_FILENO);
   if (bar) {
@@ -92,7 +93,7 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
       std::fflush(stderr);
     };
   }
-  return TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress);
+  return TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress, smoother);
 }
 
 }  // namespace swarmcap::exe

@@ -27,10 +27,12 @@ struct FitReport {
 FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
                       const std::string& mapping_path, LockRule lock_rule = LockRule::kClipMean);
 
-// Tracks a take folder and writes the estimate folder (track/track_output.h);
-// a progress bar on stderr when stderr is a terminal and !quiet.
+// Tracks a take folder (then smooths it as `smoother` says) and writes the
+// estimate folder (track/track_output.h); a progress bar on stderr when
+// stderr is a terminal and !quiet.
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
-                          const TrackerOptions& options, const std::string& mapping_path, bool quiet);
+                          const TrackerOptions& options, const std::string& mapping_path, bool quiet,
+                          const SmootherOptions& smoother = {});
 
 double Median(std::vector<double> v);
 // The largest per-frame mean error (mm); NaN frames are skipped.

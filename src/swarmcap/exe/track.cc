@@ -26,6 +26,7 @@ std::vector<std::string> AlgorithmNameList() {
 void AddTrackCommand(CLI::App& app) {
   struct Args {
     std::string take, out, mapping;
+    std::string smooth = "offline";
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     bool init_no_limits = false, no_refine = false, paper = false;
@@ -85,7 +86,8 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--paper", a->paper,
                 "the paper's tracker: zero-velocity, every particle sampled, no point prior, no refinement, no "
-                "recovery (overrides --prediction, --sample-center, --point-prior, --no-refine, --recovery-sweeps)");
+                "recovery, no smoothing (overrides --prediction, --sample-center, --point-prior, --no-refine, "
+                "--recovery-sweeps; --smooth only when not given)");
   cmd->add_flag("--no-refine", a->no_refine,
                 "no gradient refinement after the six stages (the paper's tracker)");
   cmd->add_option("--refine-iterations", o.refine_options.max_iterations, "refinement: LM iterations")
@@ -99,6 +101,12 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--recovery-ratio", o.recovery_ratio, "recovery: cost jump that triggers it (x previous)")
       ->capture_default_str();
+  CLI::Option* smooth_option =
+      cmd->add_option("--smooth", a->smooth,
+                      "smoothing over time after tracking: off, lag:N (online, frame t final once t + N is tracked: "
+                      "N frames of delay) or offline (the whole take in one batch solve); its gate and kernel are "
+                      "the refinement's; --paper: off unless given")
+          ->capture_default_str();
   cmd->add_option("--point-prior", o.point_prior_weight,
                   "weight of a term asking every frame's triangulated points to be explained (0: off, the paper)")
       ->capture_default_str();
@@ -118,7 +126,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
-  cmd->callback([a] {
+  cmd->callback([a, smooth_option] {
     TrackerOptions& opt = a->options;
     for (int s = 0; s < kNumPartitions - 1; ++s) {
       opt.particles[s] = a->particles;
@@ -136,7 +144,12 @@ void AddTrackCommand(CLI::App& app) {
     if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);
-    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet);
+    SmootherOptions smooth;
+    if (!ParseSmoothMode(a->smooth, &smooth, &error)) throw UsageError(error);
+    if (a->paper && smooth_option->count() == 0) smooth.mode = SmoothMode::kOff;  // the paper's output as it was
+    smooth.gate_px = opt.refine_options.gate_px;
+    smooth.kernel_px = opt.refine_options.huber_px;
+    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth);
     if (a->json) {
       std::printf("%s\n", r.summary.dump(2).c_str());
       return;
@@ -146,6 +159,10 @@ void AddTrackCommand(CLI::App& app) {
                a->take, r.result.frames.size(), opt.algorithm, opt.likelihood.type, opt.config, opt.seed,
                r.summary["median_ms"].get<double>(),
                r.summary["evaluations_per_frame"]["mean"].get<double>());
+    if (smooth.mode != SmoothMode::kOff) {
+      fmt::print("  smoothed ({}): cost {:.1f} -> {:.1f}, {:.2f} ms per frame\n", r.smooth.mode, r.smooth.cost_before,
+                 r.smooth.cost_after, r.smooth.ms_per_frame);
+    }
     if (r.eval) {
       fmt::print("  vs truth: mean {:.2f} mm, sd {:.2f} mm, MMTA {:.2f} %, MMTP {:.2f} mm, max over frames "
                  "{:.2f} mm\n",

@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/smooth/reprojection.h"
 #include "swarmcap/util/error.h"
 
 namespace swarmcap {
@@ -29,22 +30,6 @@ struct Pair {
   int marker, view;
   Eigen::Vector2d detection;
 };
-
-// Undistorted projection and its Jacobian with respect to the world point.
-bool ProjectWithJacobian(const CameraProjector& p, const Eigen::Vector3d& x, Eigen::Vector2d* px,
-                         Eigen::Matrix<double, 2, 3>* jac) {
-  const double xc = p.r[0] * x.x() + p.r[1] * x.y() + p.r[2] * x.z() + p.t[0];
-  const double yc = p.r[3] * x.x() + p.r[4] * x.y() + p.r[5] * x.z() + p.t[1];
-  const double zc = p.r[6] * x.x() + p.r[7] * x.y() + p.r[8] * x.z() + p.t[2];
-  if (!(zc > 1e-6)) return false;
-  const double iz = 1.0 / zc;
-  (*px) << p.fx * xc * iz + p.skew * yc * iz + p.cx, p.fy * yc * iz + p.cy;
-  Eigen::Matrix<double, 2, 3> d_cam;
-  d_cam << p.fx * iz, p.skew * iz, -(p.fx * xc + p.skew * yc) * iz * iz, 0.0, p.fy * iz, -p.fy * yc * iz * iz;
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(p.r);
-  *jac = d_cam * r;
-  return true;
-}
 
 void Associate(const FrameObservations& obs, const BodyData& data, const RefineOptions& o,
                std::vector<Pair>* pairs) {
@@ -123,7 +108,7 @@ RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, c
     for (const Pair& p : pairs) {
       Eigen::Vector2d px;
       Eigen::Matrix<double, 2, 3> jproj;
-      if (!ProjectWithJacobian(obs.projector(p.view), data->markers.col(p.marker), &px, &jproj)) continue;
+      if (!ProjectUndistortedWithJacobian(obs.projector(p.view), data->markers.col(p.marker), &px, &jproj)) continue;
       const Eigen::Vector2d r = px - p.detection;
       const double w = 1.0 / (1.0 + r.squaredNorm() / (options.huber_px * options.huber_px));  // IRLS weight
       jp.noalias() = jproj * jac.middleRows<3>(3 * p.marker);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/io/bvh.h"
 #include "swarmcap/track/oracle_fit.h"
@@ -199,9 +200,10 @@ void WriteTrackFolder(const std::string& dir, const TrackResult& result, const M
 
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path,
-                              const TrackProgress& progress) {
+                              const TrackProgress& progress, const SmootherOptions& smoother) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
+  if (!smoother.IsValid(&error)) throw UsageError(error);
   const Take take = ReadTake(take_dir);
   if (options.init == "truth" && !take.truth) {
     throw InputError(take_dir + "/truth.csv", 0, "",
@@ -210,6 +212,15 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
   const BodyModel model = BuildTakeBodyModel(take, mapping_path);
   TrackReport report;
   report.result = TrackTake(take, model, options, progress);
+  if (smoother.mode != SmoothMode::kOff) {
+    TrackResult& r = report.result;
+    r.poses = SmoothTrackedPoses(model, take.rig, take.detections, take.info.fps, r.poses, smoother, &report.smooth);
+    BodyData data(model);
+    for (int i = 0; i < r.poses.size(); ++i) {
+      ForwardKinematics(model, r.poses.q[i], &data);
+      r.markers.positions[i] = data.markers;
+    }
+  }
   if (take.truth) {
     EvalOptions eo;
     eo.truth_label = take_dir + "/truth.csv";
@@ -217,6 +228,7 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
     report.eval = Evaluate(*take.truth, report.result.markers, eo);
   }
   report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
+  report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
   report.summary["take"] = take_dir;
   report.summary["lock_rule"] = LockRuleName(model.lock_rule());
   report.summary["joint_mapping"] = model.mapping().method;

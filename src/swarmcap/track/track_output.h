@@ -18,6 +18,7 @@
 #include "swarmcap/body/skeleton.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/io/take.h"
+#include "swarmcap/smooth/smoother.h"
 #include "swarmcap/track/tracker.h"
 
 namespace swarmcap {
@@ -56,14 +57,18 @@ struct TrackReport {
   TrackResult result;
   std::optional<EvalResult> eval;  // against truth, when the take has it
   nlohmann::json summary;
+  SmoothSummary smooth;  // what the smoother did (mode "off": nothing)
 };
 
 // Reads the take, builds its body model (mapping_path: optional joint
-// mapping JSON), tracks it and writes `out_dir`. Every input problem is
+// mapping JSON), tracks it, smooths the tracked poses as smoother.mode says
+// (smooth/smoother.h; off by default; the output files and the eval then
+// hold the smoothed poses, summary.json's "smooth" the solve) and writes
+// `out_dir`. Every input problem is
 // found before anything is written. Throws UsageError for bad options,
 // InputError for a bad take.
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path = "",
-                              const TrackProgress& progress = {});
+                              const TrackProgress& progress = {}, const SmootherOptions& smoother = {});
 
 }  // namespace swarmcap
