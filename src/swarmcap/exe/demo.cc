@@ -79,7 +79,13 @@ void AddDemoCommand(CLI::App& app) {
                r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
     fmt::print("== track: {} / {} likelihood / {} config, init {}, seed {}\n", to.algorithm, to.likelihood.type,
                to.config, to.init, to.seed);
-    const TrackReport t = TrackToFolder(take_dir, track_dir, to, "", false, OutputRule{"track", a->force, {}});
+    // The smoothing `swarmcap track` does by default on a file.
+    SmootherOptions smooth;
+    smooth.mode = SmoothMode::kOffline;
+    smooth.gate_px = to.refine_options.gate_px;
+    smooth.kernel_px = to.refine_options.huber_px;
+    const TrackReport t =
+        TrackToFolder(take_dir, track_dir, to, "", false, smooth, OutputRule{"track", a->force, {}});
     fmt::print("== eval of the tracker against truth:\n{}", EvalResultToText(*t.eval));
     fmt::print("tracker ({}): mean {:.2f} mm, max over frames {:.2f} mm, MMTA {:.2f} %, {:.2f} ms per frame "
                "(median)\n",

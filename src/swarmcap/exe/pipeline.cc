@@ -140,7 +140,7 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
 
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
                           const TrackerOptions& options, const std::string& mapping_path, bool quiet,
-                          const OutputRule& rule) {
+                          const SmootherOptions& smoother, const OutputRule& rule) {
   TrackProgress progress;
   const bool bar = !quiet && ::isatty(STDERR_FILENO);
   if (bar) {
@@ -156,7 +156,7 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
   }
   // The take's warnings come before the progress bar: TrackTakeToFolder
   // reports them through its result, so read them first here.
-  TrackReport report = TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress, rule);
+  TrackReport report = TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress, smoother, rule);
   PrintWarnings(report.warnings);
   return report;
 }

@@ -43,12 +43,13 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
                       const std::string& mapping_path, LockRule lock_rule = LockRule::kClipMean,
                       const OutputRule& rule = OutputRule{"fit"});
 
-// Tracks a take folder and writes the estimate folder (track/track_output.h);
-// a progress bar on stderr when stderr is a terminal and !quiet.
-// The take's warnings go to stderr, one line each.
+// Tracks a take folder (then smooths it as `smoother` says) and writes the
+// estimate folder (track/track_output.h); a progress bar on stderr when
+// stderr is a terminal and !quiet. The take's warnings go to stderr, one
+// line each.
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
                           const TrackerOptions& options, const std::string& mapping_path, bool quiet,
-                          const OutputRule& rule = OutputRule{"track"});
+                          const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"});
 
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);

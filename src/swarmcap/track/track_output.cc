@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/io/bvh.h"
 #include "swarmcap/track/oracle_fit.h"
@@ -201,9 +202,11 @@ void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const M
 
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path,
-                              const TrackProgress& progress, const OutputRule& rule) {
+                              const TrackProgress& progress, const SmootherOptions& smoother,
+                              const OutputRule& rule) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
+  if (!smoother.IsValid(&error)) throw UsageError(error);
   OutputRule r = rule;
   r.inputs.push_back(take_dir);
   if (!mapping_path.empty()) r.inputs.push_back(mapping_path);
@@ -231,6 +234,15 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
   TrackReport report;
   report.warnings = take.warnings;
   report.result = TrackTake(take, model, options, progress);
+  if (smoother.mode != SmoothMode::kOff) {
+    TrackResult& r = report.result;
+    r.poses = SmoothTrackedPoses(model, take.rig, take.detections, take.info.fps, r.poses, smoother, &report.smooth);
+    BodyData data(model);
+    for (int i = 0; i < r.poses.size(); ++i) {
+      ForwardKinematics(model, r.poses.q[i], &data);
+      r.markers.positions[i] = data.markers;
+    }
+  }
   if (take.truth) {
     EvalOptions eo;
     eo.truth_label = take_dir + "/truth.csv";
@@ -238,6 +250,7 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
     report.eval = Evaluate(*take.truth, report.result.markers, eo);
   }
   report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
+  report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
   report.summary["take"] = take_dir;
   report.summary["lock_rule"] = LockRuleName(model.lock_rule());
   report.summary["joint_mapping"] = model.mapping().method;

@@ -18,6 +18,7 @@
 #include "swarmcap/body/skeleton.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/io/take.h"
+#include "swarmcap/smooth/smoother.h"
 #include "swarmcap/track/tracker.h"
 
 namespace swarmcap {
@@ -55,18 +56,22 @@ struct TrackReport {
   std::optional<EvalResult> eval;  // against truth, when the take has it
   nlohmann::json summary;
   TakeWarnings warnings;           // the take's (io/take.h)
+  SmoothSummary smooth;            // what the smoother did (mode "off": nothing)
 };
 
 // Checks the output folder (by `rule`, verb "track" unless given; the take
 // and the mapping count as inputs), reads the take, builds its body model
-// (mapping_path: optional joint mapping JSON), tracks it and writes
-// `out_dir`. Every problem of the options, the output folder and the take
-// (truth.csv lacking frames of take.json included) is found before the
-// tracking starts. Throws UsageError for bad options or a refused output,
-// InputError for a bad take. The take's warnings are in summary
-// "take_warnings" and in TrackReport::warnings.
+// (mapping_path: optional joint mapping JSON), tracks it, smooths the
+// tracked poses as smoother.mode says (smooth/smoother.h; off by default;
+// the output files and the eval then hold the smoothed poses, summary.json's
+// "smooth" the solve) and writes `out_dir`. Every problem of the options,
+// the output folder and the take (truth.csv lacking frames of take.json
+// included) is found before the tracking starts. Throws UsageError for bad
+// options or a refused output, InputError for a bad take. The take's
+// warnings are in summary "take_warnings" and in TrackReport::warnings.
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path = "",
-                              const TrackProgress& progress = {}, const OutputRule& rule = OutputRule{"track"});
+                              const TrackProgress& progress = {}, const SmootherOptions& smoother = {},
+                              const OutputRule& rule = OutputRule{"track"});
 
 }  // namespace swarmcap
