@@ -15,12 +15,15 @@ option(SWARMCAP_BUILD_BENCH "Build the Google Benchmark binaries" ${SWARMCAP_TOP
 option(SWARMCAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SWARMCAP_WERROR "Treat warnings as errors" OFF)
 option(SWARMCAP_WITH_OPENCV "Build the viz module and `swarmcap render` (needs OpenCV)" OFF)
+option(SWARMCAP_WITH_PYTHON "Build the Python module into build/python/ (needs pybind11-dev, python3-dev)" ON)
 option(SWARMCAP_WITH_PAGMO "Build the pagmo2 peers pagmo-pso and pagmo-cmaes (needs libpagmo-dev)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The static libraries also go into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -35,6 +38,7 @@ if(SWARMCAP_WITH_PAGMO)
   find_package(Pagmo REQUIRED)
 endif()
 
+include(GNUInstallDirs)
 include(cmake/SwarmcapHelpers.cmake)
 
 if(SWARMCAP_BUILD_TESTS)
@@ -44,6 +48,10 @@ if(SWARMCAP_BUILD_TESTS)
 endif()
 
 add_subdirectory(src/swarmcap)
+include(cmake/SwarmcapPackage.cmake)
+if(SWARMCAP_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SWARMCAP_BUILD_TESTS)
   add_subdirectory(tests)

@@ -7,12 +7,16 @@ if(SWARMCAP_WERROR)
   list(APPEND SWARMCAP_WARNING_FLAGS -Werror)
 endif()
 
+# Warnings and sanitizers for swarmcap's own sources only: every target links
+# it PRIVATE, so a consumer of the installed package never inherits them.
 add_library(swarmcap_options INTERFACE)
-target_compile_options(swarmcap_options INTERFACE ${SWARMCAP_WARNING_FLAGS})
+install(TARGETS swarmcap_options EXPORT swarmcapTargets)
+target_compile_options(swarmcap_options INTERFACE $<BUILD_INTERFACE:${SWARMCAP_WARNING_FLAGS}>)
 target_compile_features(swarmcap_options INTERFACE cxx_std_20)
 if(SWARMCAP_SANITIZE)
-  target_compile_options(swarmcap_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  target_link_options(swarmcap_options INTERFACE -fsanitize=address,undefined)
+  target_compile_options(swarmcap_options INTERFACE
+    $<BUILD_INTERFACE:-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined>)
+  target_link_options(swarmcap_options INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
 endif()
 
 # swarmcap_add_library(NAME SRCS a.cc b.cc DEPS other_module ... LIBS external ...)
@@ -20,14 +24,28 @@ function(swarmcap_add_library name)
   cmake_parse_arguments(ARG "" "" "SRCS;DEPS;LIBS" ${ARGN})
   add_library(swarmcap_${name} ${ARG_SRCS})
   add_library(swarmcap::${name} ALIAS swarmcap_${name})
+  # Installed as swarmcap::<name> too (swarmcapConfig.cmake), headers under include/.
+  set_target_properties(swarmcap_${name} PROPERTIES EXPORT_NAME ${name})
   target_include_directories(swarmcap_${name} PUBLIC
-    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   set(deps)
   foreach(dep ${ARG_DEPS})
     list(APPEND deps swarmcap_${dep})
   endforeach()
   target_link_libraries(swarmcap_${name} PUBLIC ${deps} ${ARG_LIBS} PRIVATE swarmcap_options)
   set_property(GLOBAL APPEND PROPERTY SWARMCAP_MODULES swarmcap_${name})
+  swarmcap_install_module(${name})
+endfunction()
+
+# Installs a module's library and its public headers: every header of the
+# module's folder but the private ones (*_internal.h, test helpers).
+function(swarmcap_install_module name)
+  install(TARGETS swarmcap_${name} EXPORT swarmcapTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  file(RELATIVE_PATH _rel ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  file(GLOB _headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
+  list(FILTER _headers EXCLUDE REGEX "(_internal|_test_util|test_objectives)\\.h$")
+  install(FILES ${_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${_rel})
 endfunction()
 
 # swarmcap_add_test(NAME SRCS a_test.cc DEPS module ...)

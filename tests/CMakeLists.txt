@@ -8,3 +8,11 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   add_dependencies(cli_test swarmcap)
   gtest_discover_tests(cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
+
+# The installed CMake package: install, build examples/consumer/ against it, run it.
+if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
+  add_test(NAME package_consumer
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_consumer_test.sh ${PROJECT_BINARY_DIR}
+                   $<TARGET_FILE:swarmcap> ${CMAKE_GENERATOR})
+  set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
+endif()

@@ -15,6 +15,8 @@ add_library(swarmcap_all INTERFACE)
 get_property(_modules GLOBAL PROPERTY SWARMCAP_MODULES)
 target_link_libraries(swarmcap_all INTERFACE ${_modules})
 add_library(swarmcap::swarmcap ALIAS swarmcap_all)
+set_target_properties(swarmcap_all PROPERTIES EXPORT_NAME swarmcap)
+install(TARGETS swarmcap_all EXPORT swarmcapTargets)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/exe/CMakeLists.txt)
   add_subdirectory(exe)

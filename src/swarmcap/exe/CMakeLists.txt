@@ -4,3 +4,4 @@ add_executable(swarmcap ${_exe_srcs})
 target_link_libraries(swarmcap PRIVATE swarmcap::swarmcap CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json swarmcap_options)
 set_target_properties(swarmcap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS swarmcap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
