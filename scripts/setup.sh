@@ -7,6 +7,7 @@ PACKAGES=(
   libeigen3-dev libcli11-dev nlohmann-json3-dev libfmt-dev libtbb-dev
   libtomlplusplus-dev libgtest-dev libbenchmark-dev
   python3-matplotlib
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 # Optional: OpenCV for the viz module and `swarmcap render` (-DSWARMCAP_WITH_OPENCV=ON).
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi

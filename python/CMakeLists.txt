@@ -1,0 +1,23 @@
+# The Python module: build/python/swarmcap.<abi>.so, imported with
+#   PYTHONPATH=build/python /usr/bin/python3 -c "import swarmcap"
+# Built with Debian's pybind11 against Debian's Python (scripts run with
+# /usr/bin/python3, which has python3-numpy and python3-pytest).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+pybind11_add_module(swarmcap_python swarmcap_module.cc)
+set_target_properties(swarmcap_python PROPERTIES OUTPUT_NAME swarmcap
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+target_link_libraries(swarmcap_python PRIVATE swarmcap::swarmcap swarmcap_options)
+
+if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
+  add_test(NAME python_tests
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python_tests PROPERTIES
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SWARMCAP_BINARY=$<TARGET_FILE:swarmcap>"
+    TIMEOUT 600)
+endif()
