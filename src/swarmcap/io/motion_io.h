@@ -25,6 +25,15 @@ double MetresPerUnit(std::string_view units);
 // Reads a BVH (.bvh), or an AMC (.amc, with options.skeleton_path), or an ASF
 // alone (.asf: the skeleton with a single rest frame), by file extension.
 // Throws InputError naming file, line and field on malformed input.
+// Reads a .bvh, an .asf (its skeleton, one frame) or an .amc; an AMC without
+// options.skeleton_path takes its subject's ASF from beside it
+// (FindSubjectAsf).
 MotionClip ReadMotion(const std::string& path, const MotionReadOptions& options = {});
+
+// The subject skeleton of an AMC file: in the AMC's folder, the .asf whose
+// stem starts the AMC's stem followed by '_' (the longest such; cmu_s02.asf
+// for cmu_s02_walk_t01.amc, 02.asf for 02_01.amc), else the folder's only
+// .asf. InputError (field "--skeleton") when there is none or several fit.
+std::string FindSubjectAsf(const std::string& amc_path);
 
 }  // namespace swarmcap

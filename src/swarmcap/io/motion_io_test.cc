@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include "swarmcap/util/error.h"
 #include "tests/testing.h"
@@ -51,13 +53,62 @@ TEST(MotionIo, ReadMotionDispatchesBvh) {
 
 TEST(MotionIo, AmcWithoutSkeletonIsAnInputError) {
   try {
-    ReadMotion("some/walk.amc");
+    ReadMotion("no/such/folder/walk.amc");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(e.where().file, "some/walk.amc");
+    EXPECT_EQ(e.where().file, "no/such/folder/walk.amc");
     EXPECT_EQ(e.where().field, "--skeleton");
     EXPECT_NE(e.message().find("--skeleton"), std::string::npos) << e.what();
   }
+}
+
+TEST(MotionIo, AmcFindsItsSubjectAsfBesideIt) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("swarmcap_find_asf_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto touch = [&](const char* name) { std::ofstream(dir / name) << "x"; };
+  touch("cmu_s02_walk_t01.amc");
+  // The only .asf of the folder, whatever its name.
+  touch("subject.asf");
+  EXPECT_EQ(FindSubjectAsf((dir / "cmu_s02_walk_t01.amc").string()), (dir / "subject.asf").string());
+  // A name that starts the AMC's wins; the longest of those.
+  touch("cmu_s02.asf");
+  touch("cmu.asf");
+  touch("cmu_s0.asf");  // not followed by '_' in the AMC's name: no match
+  EXPECT_EQ(FindSubjectAsf((dir / "cmu_s02_walk_t01.amc").string()), (dir / "cmu_s02.asf").string());
+  // CMU's own names: 02.asf for 02_01.amc.
+  touch("02.asf");
+  EXPECT_EQ(FindSubjectAsf((dir / "02_01.amc").string()), (dir / "02.asf").string());
+  // Several .asf and none fits: an error listing nothing silently.
+  try {
+    FindSubjectAsf((dir / "walk.amc").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "--skeleton");
+  }
+  // Two that fit equally: an error naming both.
+  touch("03.ASF");
+  fs::remove(dir / "02.asf");
+  touch("03.asf");
+  try {
+    FindSubjectAsf((dir / "03_01.amc").string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("03.ASF"), std::string::npos) << e.what();
+    EXPECT_NE(e.message().find("03.asf"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(MotionIo, AmcReadsWithTheAsfBesideIt) {
+  SWARMCAP_REQUIRE_SHARED_MOCAP(dir);
+  MotionReadOptions options;
+  options.skeleton_path = dir + "/cmu_s02.asf";
+  const MotionClip given = ReadMotion(dir + "/cmu_s02_walk_t01.amc", options);
+  const MotionClip found = ReadMotion(dir + "/cmu_s02_walk_t01.amc");
+  EXPECT_EQ(found.motion.values, given.motion.values);
+  EXPECT_EQ(found.skeleton.joints.size(), given.skeleton.joints.size());
 }
 
 TEST(MotionIo, UnknownExtensionIsAnInputError) {
