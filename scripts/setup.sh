@@ -8,6 +8,7 @@ PACKAGES=(
   libtomlplusplus-dev libgtest-dev libbenchmark-dev
   libceres-dev
   python3-matplotlib
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 # Optional: OpenCV for the viz module and `swarmcap render` (-DSWARMCAP_WITH_OPENCV=ON).
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
