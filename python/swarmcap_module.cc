@@ -121,9 +121,7 @@ py::array_t<double> PoseArray(const PoseTrack& poses) {
 }
 
 struct PyTrackResult {
-  TrackResult result;
-  std::optional<EvalResult> eval;
-  nlohmann::json summary;
+  TrackReport report;
 };
 
 void SetIfGiven(const py::dict& kw, const char* key, auto* field) {
@@ -279,11 +277,13 @@ PYBIND11_MODULE(swarmcap, m) {
       "as `swarmcap synth` does (same defaults); writes it to `out` when given. Returns a Take.");
 
   py::class_<PyTrackResult>(m, "TrackResult", "What track() found, frame by frame.")
-      .def_property_readonly("markers", [](const PyTrackResult& r) { return MarkerArray(r.result.markers); },
+      .def_property_readonly("markers", [](const PyTrackResult& r) { return MarkerArray(r.report.result.markers); },
                              "frames x markers x 3 (metres)")
+      .def_property_readonly("smooth", [](const PyTrackResult& r) { return r.report.summary["smooth"].dump(); },
+                             "what the smoother did (JSON text)")
       .def_property_readonly("marker_names", [](const PyTrackResult&) { return MarkerNameList(); })
-      .def_property_readonly("frame_numbers", [](const PyTrackResult& r) { return r.result.poses.frames; })
-      .def_property_readonly("poses", [](const PyTrackResult& r) { return PoseArray(r.result.poses); },
+      .def_property_readonly("frame_numbers", [](const PyTrackResult& r) { return r.report.result.poses.frames; })
+      .def_property_readonly("poses", [](const PyTrackResult& r) { return PoseArray(r.report.result.poses); },
                              "frames x 45 pose parameters q0..q44 (metres, radians)")
       .def_property_readonly(
           "frames",
@@ -291,7 +291,7 @@ PYBIND11_MODULE(swarmcap, m) {
             std::vector<int> frame;
             std::vector<double> fitness, ms;
             std::vector<long> evaluations;
-            for (const FrameEstimate& f : r.result.frames) {
+            for (const FrameEstimate& f : r.report.result.frames) {
               frame.push_back(f.frame);
               fitness.push_back(f.fitness);
               evaluations.push_back(f.evaluations);
@@ -300,20 +300,20 @@ PYBIND11_MODULE(swarmcap, m) {
             return py::dict("frame"_a = frame, "fitness"_a = fitness, "evaluations"_a = evaluations, "ms"_a = ms);
           },
           "the per-frame columns of frames.csv, as lists")
-      .def_property_readonly("summary", [](const PyTrackResult& r) { return r.summary.dump(); },
+      .def_property_readonly("summary", [](const PyTrackResult& r) { return r.report.summary.dump(); },
                              "summary.json as text")
       .def_property_readonly("mean_mm",
-                             [](const PyTrackResult& r) { return r.eval ? r.eval->mean_mm : std::nan(""); },
+                             [](const PyTrackResult& r) { return r.report.eval ? r.report.eval->mean_mm : std::nan(""); },
                              "mu against the take's truth (mm), NaN without truth")
       .def(
           "write_markers_csv",
-          [](const PyTrackResult& r, const std::string& path) { WriteMarkerCsv(path, r.result.markers); },
+          [](const PyTrackResult& r, const std::string& path) { WriteMarkerCsv(path, r.report.result.markers); },
           "path"_a, "Writes markers.csv exactly as `swarmcap track` does.");
 
   m.def(
       "track",
       [](const py::object& take, uint64_t seed, const std::string& init, const std::string& mapping,
-         const py::kwargs& kw) {
+         const std::string& smooth, const py::kwargs& kw) {
         const TrackerOptions o = TrackerOptionsFromKwargs(seed, init, kw);
         PyTake owned;
         const PyTake* t = nullptr;
@@ -323,20 +323,24 @@ PYBIND11_MODULE(swarmcap, m) {
         } else {
           t = &take.cast<const PyTake&>();
         }
+        SmootherOptions smoother;
+        std::string error;
+        if (!ParseSmoothMode(smooth, &smoother, &error)) throw UsageError(error);
+        // As `swarmcap track`: the smoother associates like the refinement.
+        smoother.gate_px = o.refine_options.gate_px;
+        smoother.kernel_px = o.refine_options.huber_px;
         PyTrackResult r;
         {
           py::gil_scoped_release release;
-          const BodyModel model = BuildTakeBodyModel(t->take, mapping);
-          r.result = TrackTake(t->take, model, o);
-          if (t->take.truth) r.eval = Evaluate(*t->take.truth, r.result.markers);
-          r.summary = TrackSummaryJson(o, r.result, r.eval ? &*r.eval : nullptr);
+          r.report = TrackLoadedTake(t->take, t->dir, o, mapping, {}, smoother);
         }
         return r;
       },
-      "take"_a, "seed"_a = 1, "init"_a = "truth", "mapping"_a = "",
-      "Tracks a take (a Take or a folder) as `swarmcap track` does: the same seed gives the CLI's\n"
-      "markers.csv exactly. Options as the CLI's: algorithm=, likelihood=, config=, threads=,\n"
-      "paper=True, point_prior=, recovery_sweeps=, refine=, prediction=. Returns a TrackResult.");
+      "take"_a, "seed"_a = 1, "init"_a = "truth", "mapping"_a = "", "smooth"_a = "offline",
+      "Tracks a take (a Take or a folder) as `swarmcap track` does: the same seed and options give the\n"
+      "CLI's markers.csv exactly. smooth='off'|'lag:N'|'offline' (the CLI's default). Options as the\n"
+      "CLI's: algorithm=, likelihood=, config=, threads=, paper=True, point_prior=, recovery_sweeps=,\n"
+      "refine=, prediction=. Returns a TrackResult.");
 
   m.def(
       "eval",

@@ -200,6 +200,38 @@ void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const M
   WriteEstimateFiles(out, result.poses, result.markers, fitness, evaluations, ms, summary, &motion);
 }
 
+TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
+                            const std::string& mapping_path, const TrackProgress& progress,
+                            const SmootherOptions& smoother) {
+  const BodyModel model = BuildTakeBodyModel(take, mapping_path);
+  TrackReport report;
+  report.warnings = take.warnings;
+  report.result = TrackTake(take, model, options, progress);
+  if (smoother.mode != SmoothMode::kOff) {
+    TrackResult& r = report.result;
+    r.poses = SmoothTrackedPoses(model, take.rig, take.detections, take.info.fps, r.poses, smoother, &report.smooth);
+    BodyData data(model);
+    for (int i = 0; i < r.poses.size(); ++i) {
+      ForwardKinematics(model, r.poses.q[i], &data);
+      r.markers.positions[i] = data.markers;
+    }
+  }
+  if (take.truth) {
+    EvalOptions eo;
+    eo.truth_label = take_dir + "/truth.csv";
+    eo.estimate_label = "track";
+    report.eval = Evaluate(*take.truth, report.result.markers, eo);
+  }
+  report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
+  report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
+  report.summary["take"] = take_dir;
+  report.summary["lock_rule"] = LockRuleName(model.lock_rule());
+  report.summary["joint_mapping"] = model.mapping().method;
+  report.summary["take_warnings"] = take.warnings.ToJson();
+  report.motion = EstimateMotionClip(model, take.subject, report.result.poses, take.info.fps);
+  return report;
+}
+
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path,
                               const TrackProgress& progress, const SmootherOptions& smoother,
@@ -230,33 +262,8 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
                                    std::count(has.begin(), has.end(), 0), take.info.num_frames));
     }
   }
-  const BodyModel model = BuildTakeBodyModel(take, mapping_path);
-  TrackReport report;
-  report.warnings = take.warnings;
-  report.result = TrackTake(take, model, options, progress);
-  if (smoother.mode != SmoothMode::kOff) {
-    TrackResult& r = report.result;
-    r.poses = SmoothTrackedPoses(model, take.rig, take.detections, take.info.fps, r.poses, smoother, &report.smooth);
-    BodyData data(model);
-    for (int i = 0; i < r.poses.size(); ++i) {
-      ForwardKinematics(model, r.poses.q[i], &data);
-      r.markers.positions[i] = data.markers;
-    }
-  }
-  if (take.truth) {
-    EvalOptions eo;
-    eo.truth_label = take_dir + "/truth.csv";
-    eo.estimate_label = "track";
-    report.eval = Evaluate(*take.truth, report.result.markers, eo);
-  }
-  report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
-  report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
-  report.summary["take"] = take_dir;
-  report.summary["lock_rule"] = LockRuleName(model.lock_rule());
-  report.summary["joint_mapping"] = model.mapping().method;
-  report.summary["take_warnings"] = take.warnings.ToJson();
-  const MotionClip motion = EstimateMotionClip(model, take.subject, report.result.poses, take.info.fps);
-  WriteTrackFiles(out, report.result, motion, report.summary);
+  TrackReport report = TrackLoadedTake(take, take_dir, options, mapping_path, progress, smoother);
+  WriteTrackFiles(out, report.result, report.motion, report.summary);
   out.Commit();
   return report;
 }

@@ -57,7 +57,17 @@ struct TrackReport {
   nlohmann::json summary;
   TakeWarnings warnings;           // the take's (io/take.h)
   SmoothSummary smooth;            // what the smoother did (mode "off": nothing)
+  MotionClip motion;               // the subject animated by the estimate (motion.bvh)
 };
+
+// What TrackTakeToFolder does between reading the take and writing the
+// folder, for a take already in memory (`take_dir` names it in messages and
+// in summary.json): builds its body model, tracks, smooths, evaluates
+// against the truth when there is one, and fills the summary. The Python
+// module's track() is this, so it gives the command line's numbers.
+TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
+                            const std::string& mapping_path = "", const TrackProgress& progress = {},
+                            const SmootherOptions& smoother = {});
 
 // Checks the output folder (by `rule`, verb "track" unless given; the take
 // and the mapping count as inputs), reads the take, builds its body model
