@@ -1,4 +1,5 @@
 #include "swarmcap/smooth/smoother.h"
+#include "swarmcap/smooth/reprojection.h"
 
 #include <gtest/gtest.h>
 
@@ -49,6 +50,34 @@ SmootherOptions Mode(const std::string& mode) {
   std::string error;
   EXPECT_TRUE(ParseSmoothMode(mode, &o, &error)) << error;
   return o;
+}
+
+// The residuals' Jacobian: the pinhole's 2 x 3 (checked here against
+// central differences) chained with the body's analytic marker Jacobian
+// (checked in body/kinematics_test.cc).
+TEST(Smoother, ProjectionJacobianMatchesNumericDifferences) {
+  const auto fx = MakeLikelihoodFixture();
+  FrameObservations obs;
+  obs.SetRig(fx->take.rig);
+  const Eigen::Vector3d x(0.3, 1.1, -0.2);
+  for (int v = 0; v < obs.num_views(); ++v) {
+    Eigen::Vector2d px, ref;
+    Eigen::Matrix<double, 2, 3> jac;
+    ASSERT_TRUE(ProjectUndistortedWithJacobian(obs.projector(v), x, &px, &jac));
+    ASSERT_TRUE(obs.Project(v, x, &ref));
+    EXPECT_LT((px - ref).norm(), 1e-9);
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d a = x, b = x;
+      a[k] += 1e-6;
+      b[k] -= 1e-6;
+      Eigen::Vector2d pa, pb;
+      Eigen::Matrix<double, 2, 3> unused;
+      ProjectUndistortedWithJacobian(obs.projector(v), a, &pa, &unused);
+      ProjectUndistortedWithJacobian(obs.projector(v), b, &pb, &unused);
+      const Eigen::Vector2d numeric = (pa - pb) / 2e-6;
+      EXPECT_LT((numeric - jac.col(k)).norm(), 1e-4 * std::max(1.0, numeric.norm())) << "view " << v << " axis " << k;
+    }
+  }
 }
 
 TEST(Smoother, OptionsValidation) {
