@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -185,6 +186,39 @@ TEST(Cli, EvalRejectsMissingFramesUnlessAllowed) {
   EXPECT_NEAR(j["mean_mm"].get<double>(), 0.0, 1e-6);
   fs::remove_all(take);
   fs::remove_all(take_short);
+}
+
+TEST(Cli, FitFromDetectionsAndTrackStrictExitsFourOnLostFrames) {
+  const std::string take = Tmp("take_lost"), fit = Tmp("fit_det"), out = Tmp("track_lost");
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.6 --noise-mm 5 --out " + take).code, 0);
+  ASSERT_TRUE(fs::exists(take + "/detection_labels.csv"));
+  Result r = RunCli("fit --from-detections --take " + take + " --out " + fit);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("detection floor"), std::string::npos) << r.out;
+  // Drop every detection of frames 5-7 (and their labels no longer match: fit refuses them).
+  std::ifstream in(take + "/detections.csv");
+  std::string line, kept;
+  std::getline(in, line);
+  kept = line + "\n";
+  while (std::getline(in, line)) {
+    const int frame = std::stoi(line.substr(0, line.find(',')));
+    if (frame < 5 || frame > 7) kept += line + "\n";
+  }
+  in.close();
+  std::ofstream(take + "/detections.csv") << kept;
+  EXPECT_EQ(RunCli("fit --from-detections --take " + take + " --out " + fit).code, 3);
+  const std::string args = "track --quiet --particles 10 --iterations 3 --head-particles 5 --head-iterations 3 --take " +
+                           take + " --out " + out;
+  r = RunCli(args);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lost (frames 5-"), std::string::npos) << r.out;
+  r = RunCli(args + " --strict");
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
+  fs::remove_all(take);
+  fs::remove_all(fit);
+  fs::remove_all(out);
 }
 
 TEST(Cli, DemoRunsEndToEnd) {

@@ -1,12 +1,20 @@
 // The command-line tool: one Add<Verb>Command() per sub-command. Each
 // registers its options on the CLI11 app and a callback that does the work.
 // Only this layer parses arguments; main() maps exceptions to exit codes:
-//   0 ok, 1 other failure, 2 usage error, 3 bad input file.
+//   0 ok, 1 other failure, 2 usage error, 3 bad input file, 4 track --strict
+//   and some frame was lost (the output is written).
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 namespace swarmcap::exe {
+
+// Thrown by a command whose work is done but which must exit with `code`
+// (track --strict: 4); main() returns it without a message.
+struct CommandExit {
+  int code = 0;
+};
+inline constexpr int kExitLost = 4;
 
 void AddInfoCommand(CLI::App& app);
 void AddSynthCommand(CLI::App& app);

@@ -16,7 +16,7 @@ void AddFitCommand(CLI::App& app) {
   struct Args {
     std::string take, out, mapping;
     std::string lock_rule = "clip-mean";
-    bool json = false;
+    bool json = false, from_detections = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -28,10 +28,20 @@ void AddFitCommand(CLI::App& app) {
                   "joints the model does not move: clip-mean (at the subject's calibration pose) or rest (zero)")
       ->check(CLI::IsMember({"clip-mean", "rest"}))
       ->capture_default_str();
+  cmd->add_flag("--from-detections", a->from_detections,
+                "fit the labelled noisy 2-D detections (detection_labels.csv) instead of the truth markers: the "
+                "floor of any per-frame tracker at the take's noise");
   cmd->add_flag("--json", a->json, "print the fit's evaluation as JSON");
   cmd->callback([a] {
-    const FitReport r =
-        FitToFolder(a->take, a->out, a->mapping, a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean);
+    const FitReport r = FitToFolder(a->take, a->out, a->mapping,
+                                    a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean,
+                                    a->from_detections);
+    const char* what = a->from_detections ? "detection floor" : "oracle floor";
+    if (!r.has_eval) {
+      fmt::print("{} of {}: {} frames, no truth.csv to evaluate against; mean reprojection RMS {:.2f} px\n", what,
+                 a->take, r.frames, r.mean_rms_mm);
+      return;
+    }
     if (a->json) {
       nlohmann::json j = EvalResultToJson(r.eval);
       j["max_frame_mean_mm"] = MaxFrameError(r.eval);
@@ -40,8 +50,8 @@ void AddFitCommand(CLI::App& app) {
       std::printf("%s\n", j.dump(2).c_str());
       return;
     }
-    fmt::print("oracle floor of {}: {} frames, mean {:.2f} mm, max over frames {:.2f} mm (median {:.3f} ms/frame)\n",
-               a->take, r.frames, r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
+    fmt::print("{} of {}: {} frames, mean {:.2f} mm, max over frames {:.2f} mm (median {:.3f} ms/frame)\n",
+               what, a->take, r.frames, r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
   });
 }
 

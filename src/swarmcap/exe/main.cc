@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
       "swarmcap: marker-based human motion capture from calibrated multi-view 2D "
       "marker detections (annealed PSO with search-space partitioning).\n"
       "Units: metres and radians inside; millimetres in reports.\n"
-      "Exit codes: 0 ok, 1 other failure, 2 usage error, 3 bad input file."};
+      "Exit codes: 0 ok, 1 other failure, 2 usage error, 3 bad input file, 4 track --strict: some frame\n"
+      "was lost (the output is still written)."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("swarmcap 0.1.0"));
   swarmcap::exe::AddInfoCommand(app);
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitUsage;
+  } catch (const swarmcap::exe::CommandExit& e) {
+    return e.code;
   } catch (const swarmcap::UsageError& e) {
     std::fprintf(stderr, "swarmcap: usage error: %s\n", e.what());
     return kExitUsage;

@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
 #include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/util/error.h"
 
 namespace swarmcap::exe {
 
@@ -46,32 +48,58 @@ SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_d
 }
 
 FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
-                      const std::string& mapping_path, LockRule lock_rule) {
+                      const std::string& mapping_path, LockRule lock_rule, bool from_detections) {
   const Take take = ReadTake(take_dir);
   const BodyModel model = BuildTakeBodyModel(take, mapping_path, lock_rule);
-  const OracleFitResult fit = FitTakeToTruth(take, model);
+  OracleFitResult fit;
+  if (from_detections) {
+    const std::string labels_path = take_dir + "/detection_labels.csv";
+    if (!std::filesystem::exists(labels_path)) {
+      throw InputError(labels_path, 0, "",
+                       "--from-detections needs the true marker of every detection (swarmcap synth writes it)");
+    }
+    const DetectionLabels labels = ReadDetectionLabelsCsv(labels_path, take_dir + "/detections.csv",
+                                                          take.info.num_frames,
+                                                          static_cast<int>(take.info.views.size()));
+    fit = FitTakeToDetections(take, labels, model);
+  } else {
+    fit = FitTakeToTruth(take, model);
+  }
   FitReport report;
   report.frames = fit.poses.size();
   double sum = 0;
   for (double r : fit.rms_mm) sum += r;
   report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
   report.median_ms = Median(fit.ms);
-  EvalOptions eo;
-  eo.truth_label = take_dir + "/truth.csv";
-  eo.estimate_label = "fit";
-  report.eval = Evaluate(*take.truth, fit.markers, eo);
+  report.has_eval = take.truth.has_value();
+  if (report.has_eval) {
+    EvalOptions eo;
+    eo.truth_label = take_dir + "/truth.csv";
+    eo.estimate_label = "fit";
+    eo.allow_missing = from_detections;  // a truth.csv may hold only some frames
+    report.eval = Evaluate(*take.truth, fit.markers, eo);
+  }
   nlohmann::json summary;
-  summary["algorithm"] = "oracle-fit";
-  summary["description"] =
-      "45-DOF model fitted by Levenberg-Marquardt to the ground-truth markers of every frame "
-      "(warm start from the previous frame): the floor no tracker with this model can beat";
+  if (from_detections) {
+    summary["algorithm"] = "detection-fit";
+    summary["description"] =
+        "45-DOF model fitted per frame to the labelled 2-D detections (detection_labels.csv: the true "
+        "association) by robust (Cauchy) reprojection least squares: the floor of any per-frame tracker at "
+        "this detection quality";
+    summary["mean_reprojection_rms_px"] = report.mean_rms_mm;
+  } else {
+    summary["algorithm"] = "oracle-fit";
+    summary["description"] =
+        "45-DOF model fitted by Levenberg-Marquardt to the ground-truth markers of every frame "
+        "(warm start from the previous frame): the floor no tracker with this model can beat";
+    summary["mean_fit_rms_mm"] = report.mean_rms_mm;
+  }
   summary["take"] = take_dir;
   summary["frames"] = report.frames;
   summary["lock_rule"] = LockRuleName(model.lock_rule());
   summary["joint_mapping"] = model.mapping().method;
   summary["median_ms"] = report.median_ms;
-  summary["mean_fit_rms_mm"] = report.mean_rms_mm;
-  summary["eval"] = EvalResultToJson(report.eval);
+  summary["eval"] = report.has_eval ? EvalResultToJson(report.eval) : nlohmann::json();
   std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
   WriteEstimateFolder(out_dir, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
   return report;

@@ -2,7 +2,9 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <map>
 #include <string>
+#include <vector>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -21,6 +23,34 @@ std::vector<std::string> AlgorithmNameList() {
   return names;
 }
 
+// On stderr: the frames that are not `tracked`, and an ambiguous --init auto.
+void WarnAboutQuality(const TrackReport& r) {
+  const std::vector<StatusRange> ranges = NonTrackedRanges(r.result);
+  if (!ranges.empty()) {
+    std::map<std::string, std::string> by_status;
+    std::map<std::string, int> count;
+    for (const StatusRange& s : ranges) {
+      std::string& list = by_status[s.status];
+      list += (list.empty() ? "" : ",") +
+              (s.first == s.last ? std::to_string(s.first) : fmt::format("{}-{}", s.first, s.last));
+      count[s.status] += s.last - s.first + 1;
+    }
+    std::string text;
+    for (const char* s : {"lost", "recovered", "uncertain"}) {
+      if (count.count(s)) text += fmt::format("{}{} {} (frames {})", text.empty() ? "" : "; ", count[s], s, by_status[s]);
+    }
+    std::fprintf(stderr, "swarmcap: warning: %d of %zu frames not tracked with confidence: %s (frames.csv, status)\n",
+                 count["lost"] + count["recovered"] + count["uncertain"], r.result.frames.size(), text.c_str());
+  }
+  const InitResult& init = r.result.init;
+  if (init.mode == "auto" && init.ambiguous) {
+    std::fprintf(stderr,
+                 "swarmcap: warning: --init auto: two labellings score alike (cost ratio %.3f, poses %.0f mm apart: "
+                 "legs or arms may be swapped); check frame 0 or use --init truth\n",
+                 init.cost_ratio, init.second_distance_mm);
+  }
+}
+
 }  // namespace
 
 void AddTrackCommand(CLI::App& app) {
@@ -29,7 +59,7 @@ void AddTrackCommand(CLI::App& app) {
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     bool init_no_limits = false, no_refine = false, paper = false;
-    bool no_root_refine = false, sample_center = false, json = false, quiet = false;
+    bool no_root_refine = false, sample_center = false, json = false, quiet = false, strict = false, no_reinit = false;
   };
   auto a = std::make_shared<Args>();
   TrackerOptions& o = a->options;
@@ -116,6 +146,13 @@ void AddTrackCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--init-no-limits", a->init_no_limits, "auto init: search without the anatomical joint limits");
   cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
+  cmd->add_flag("--strict", a->strict, "exit with status 4 when any frame is lost (the output is still written)");
+  cmd->add_flag("--no-reinit", a->no_reinit, "never re-initialise a lost body from the detections");
+  cmd->add_option("--match-px", o.quality.match_px, "quality: a marker matches a detection this close (px)")
+      ->capture_default_str();
+  cmd->add_option("--lost-support", o.quality.lost_support,
+                  "quality: a frame is lost below this share of markers matched in >= 2 views")
+      ->capture_default_str();
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress bar");
   cmd->callback([a] {
@@ -133,12 +170,16 @@ void AddTrackCommand(CLI::App& app) {
     opt.refine = !a->no_refine;
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
+    if (a->no_reinit) opt.reinit = false;
     if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);
     const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet);
+    WarnAboutQuality(r);
+    const int lost = r.summary["quality"]["counts"]["lost"].get<int>();
     if (a->json) {
       std::printf("%s\n", r.summary.dump(2).c_str());
+      if (a->strict && lost > 0) throw CommandExit{kExitLost};
       return;
     }
     fmt::print("tracked {}: {} frames, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
@@ -152,6 +193,7 @@ void AddTrackCommand(CLI::App& app) {
                  r.eval->mean_mm, r.eval->std_mm, r.eval->mmta_pct, r.eval->mmtp_mm, MaxFrameError(*r.eval));
     }
     fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json)\n", a->out);
+    if (a->strict && lost > 0) throw CommandExit{kExitLost};
   });
 }
 

@@ -158,6 +158,9 @@ void WriteTake(const Take& take, const std::string& dir) {
     WriteCamerasJson(take.rig, staged + "/cameras.json");
     WriteDetectionsCsv(staged + "/detections.csv", take.detections);
     if (take.truth) WriteMarkerCsv(staged + "/truth.csv", *take.truth);
+    if (take.detection_labels) {
+      WriteDetectionLabelsCsv(staged + "/detection_labels.csv", take.detections, *take.detection_labels);
+    }
     WriteBvh(take.subject, staged + "/subject.bvh");
   } catch (...) {
     std::error_code ec;

@@ -6,6 +6,9 @@
 //   cameras.json    the calibration (camera/calibration_io.h)
 //   detections.csv  frame,view,u,v  (pixels, unlabelled)
 //   truth.csv       frame,marker,x,y,z  (metres; when known)
+//   detection_labels.csv  row,marker: the true marker of every detection
+//                   (synthetic takes; written by WriteTake, never read by
+//                   ReadTake: ReadDetectionLabelsCsv, for evaluation only)
 //   subject.bvh     the subject's skeleton; its single frame is the
 //                   subject's calibration pose (see docs/FORMATS.md)
 #pragma once
@@ -38,6 +41,9 @@ struct Take {
   Rig rig;
   Detections detections;
   std::optional<MarkerTrack> truth;
+  // Written to detection_labels.csv when set (synthetic takes); ReadTake
+  // leaves it empty: the tracker never sees it.
+  std::optional<DetectionLabels> detection_labels;
   MotionClip subject;  // skeleton + one calibration frame
 };
 

@@ -337,4 +337,71 @@ void WriteDetectionsCsv(const std::string& path, const Detections& detections) {
   WriteFileAtomically(path, fmt::to_string(out));
 }
 
+DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
+                                       int num_frames, int num_views) {
+  SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
+  // Where every data row of detections.csv lands in memory: (slot, index).
+  CsvFile det(detections_path);
+  det.CheckHeader({"frame", "view", "u", "v"});
+  std::vector<std::pair<int, int>> where;
+  std::vector<int> count(static_cast<size_t>(num_frames) * num_views, 0);
+  det.ForEachRow([&](int line, const std::vector<std::string_view>& f) {
+    const int frame = ParseId(f[0], detections_path, line, "frame", num_frames, "a frame id (integer >= 0)");
+    const int view = ParseId(f[1], detections_path, line, "view", num_views, "a view id (integer >= 0)");
+    const int slot = frame * num_views + view;
+    where.emplace_back(slot, count[slot]++);
+  });
+  DetectionLabels out;
+  out.num_views = num_views;
+  out.labels.resize(count.size());
+  for (size_t s = 0; s < count.size(); ++s) out.labels[s].assign(count[s], -1);
+  std::vector<int> seen_line(where.size(), 0);
+  CsvFile csv(path);
+  csv.CheckHeader({"row", "marker"});
+  csv.ForEachRow([&](int line, const std::vector<std::string_view>& f) {
+    const int row = ParseId(f[0], path, line, "row", static_cast<int>(where.size()),
+                            "a data row of detections.csv (integer >= 0)");
+    if (seen_line[row] != 0) {
+      throw InputError(path, line, "row", fmt::format("row {} is labelled twice (first on line {})", row, seen_line[row]));
+    }
+    seen_line[row] = line;
+    const std::string_view name = Trim(f[1]);
+    int marker = -1;
+    if (!name.empty()) {
+      marker = MarkerIndex(name);
+      if (marker < 0) {
+        throw InputError(path, line, "marker",
+                         fmt::format("unknown marker '{}' (known: {}; empty for a false positive)", name, MarkerNameList()));
+      }
+    }
+    out.labels[where[row].first][where[row].second] = marker;
+  });
+  for (size_t r = 0; r < seen_line.size(); ++r) {
+    if (seen_line[r] == 0) {
+      throw InputError(path, 0, "row",
+                       fmt::format("detections.csv has {} data rows but row {} has no label", where.size(), r));
+    }
+  }
+  return out;
+}
+
+void WriteDetectionLabelsCsv(const std::string& path, const Detections& detections, const DetectionLabels& labels) {
+  SWARMCAP_CHECK(labels.num_views == detections.num_views());
+  SWARMCAP_CHECK(labels.labels.size() == static_cast<size_t>(detections.num_frames()) * detections.num_views());
+  fmt::memory_buffer out;
+  fmt::format_to(std::back_inserter(out), "row,marker\n");
+  long row = 0;
+  for (int f = 0; f < detections.num_frames(); ++f) {
+    for (int v = 0; v < detections.num_views(); ++v) {
+      const std::vector<int>& l = labels.At(f, v);
+      SWARMCAP_CHECK(static_cast<Eigen::Index>(l.size()) == detections.At(f, v).cols());
+      for (int m : l) {
+        SWARMCAP_CHECK(m >= -1 && m < kNumMarkers);
+        fmt::format_to(std::back_inserter(out), "{},{}\n", row++, m >= 0 ? MarkerName(m) : std::string_view());
+      }
+    }
+  }
+  WriteFileAtomically(path, fmt::to_string(out));
+}
+
 }  // namespace swarmcap

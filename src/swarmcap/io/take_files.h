@@ -69,6 +69,27 @@ class Detections {
 
 // Reads a markers/truth CSV. With num_frames >= 0, frame ids must be below it.
 MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames = -1);
+// The true marker behind every detection of a synthetic take
+// (detection_labels.csv): labels[frame * num_views + view][k] is the marker
+// index of detection k of that (frame, view) in Detections' order, -1 for a
+// false positive. Only evaluation (fit --from-detections, eval) reads it;
+// the tracker never does.
+struct DetectionLabels {
+  int num_views = 0;
+  std::vector<std::vector<int>> labels;  // frame-major, one entry per detection
+  const std::vector<int>& At(int frame, int view) const { return labels[static_cast<size_t>(frame) * num_views + view]; }
+};
+
+// Reads detection_labels.csv (`row,marker`: row = the 0-based data row of
+// `detections_path`, marker = a marker name or empty for a false positive;
+// every data row of the detections exactly once, in any order) and returns
+// the labels in the order ReadDetectionsCsv stores the detections.
+DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
+                                       int num_frames, int num_views);
+// Writes the labels of `detections` in WriteDetectionsCsv's row order.
+void WriteDetectionLabelsCsv(const std::string& path, const Detections& detections,
+                             const DetectionLabels& labels);
+
 // Writes one row per (frame, marker) present, frames in the track's order,
 // markers in canonical order. A column with any non-finite coordinate is
 // absent and gets no row. Checks (programmer error) that the track is

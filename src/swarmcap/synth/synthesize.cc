@@ -218,6 +218,9 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
 
   // Detections.
   Detections det(n, num_views);
+  DetectionLabels labels;  // the true marker of every detection, -1 = false positive
+  labels.num_views = num_views;
+  labels.labels.resize(static_cast<size_t>(n) * num_views);
   const double fp_mean = options.false_positives_pct / 100.0 * kNumMarkers;
   const double noise_m = options.noise_mm / 1000.0;
   std::vector<CameraProjector> proj;
@@ -227,6 +230,7 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
       Rng rng(DeriveSeed(options.seed, {static_cast<uint64_t>(f), static_cast<uint64_t>(v)}));
       const Camera& cam = rig.cameras[v];
       std::vector<Eigen::Vector2d> pts;
+      std::vector<int> who;  // pts' markers
       std::vector<Eigen::Vector2d> true_proj;
       for (int m = 0; m < kNumMarkers; ++m) {
         // Draw every random number whatever happens, so that one setting
@@ -253,6 +257,7 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
           continue;
         }
         pts.push_back(px);
+        who.push_back(m);
         ++summary.true_detections;
       }
       const int num_fp = rng.Poisson(fp_mean);
@@ -267,10 +272,16 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
           px = Eigen::Vector2d(rng.Uniform(0.0, cam.width), rng.Uniform(0.0, cam.height));
         }
         pts.push_back(px);
+        who.push_back(-1);
         ++summary.false_detections;
       }
       // Unlabelled: shuffle (Fisher-Yates).
-      for (size_t i = pts.size(); i > 1; --i) std::swap(pts[i - 1], pts[rng.UniformInt(i)]);
+      for (size_t i = pts.size(); i > 1; --i) {
+        const size_t j = rng.UniformInt(i);
+        std::swap(pts[i - 1], pts[j]);
+        std::swap(who[i - 1], who[j]);
+      }
+      labels.labels[static_cast<size_t>(f) * num_views + v] = std::move(who);
       Eigen::Matrix2Xd& out = det.Mutable(f, v);
       out.resize(2, static_cast<Eigen::Index>(pts.size()));
       for (size_t i = 0; i < pts.size(); ++i) out.col(static_cast<Eigen::Index>(i)) = pts[i];
@@ -318,6 +329,7 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
   take.rig = rig;
   take.detections = std::move(det);
   take.truth = std::move(truth);
+  take.detection_labels = std::move(labels);
   take.subject = std::move(subject);
   summary.frames = n;
   summary.views = num_views;

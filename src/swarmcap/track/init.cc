@@ -367,6 +367,8 @@ bool AutoInitOptions::IsValid(std::string* error) const {
   if (!std::isfinite(wide_gate_px)) return fail("wide_gate_px must be finite");
   if (!(point_prior_scale_m > 0.0)) return fail("point_prior_scale_m must be > 0");
   if (!(point_prior_weight >= 0.0)) return fail("point_prior_weight must be >= 0");
+  if (!(distinct_mm > 0.0) || !std::isfinite(distinct_mm)) return fail("distinct_mm must be > 0");
+  if (!(ambiguity_ratio > 0.0 && ambiguity_ratio <= 1.0)) return fail("ambiguity_ratio must be in (0, 1]");
   return true;
 }
 
@@ -495,6 +497,12 @@ nlohmann::json InitResult::ToJson() const {
     for (double y : hypothesis_yaw_rad) j["hypothesis_yaw_deg"].push_back(RadToDeg(y));
     j["hypothesis_cost"] = hypothesis_cost;
     j["best_hypothesis"] = best_hypothesis;
+    // How sure the labelling is (init.h): best cost / best distinct other's.
+    j["confidence"] = {{"cost_ratio", cost_ratio >= 0.0 ? nlohmann::json(cost_ratio) : nlohmann::json()},
+                       {"second_cost", second_cost >= 0.0 ? nlohmann::json(second_cost) : nlohmann::json()},
+                       {"second_distance_mm",
+                        second_distance_mm >= 0.0 ? nlohmann::json(second_distance_mm) : nlohmann::json()},
+                       {"ambiguous", ambiguous}};
   }
   return j;
 }
@@ -575,6 +583,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   tracker.SetFrame(detections, frame);
   Eigen::VectorXd best_q;
   double best_cost = 0.0;
+  std::vector<std::pair<double, Eigen::VectorXd>> eligible;  // (cost, pose) of the hypotheses that may win
   // Hypotheses from labelled points: each labelling is fitted by
   // Levenberg-Marquardt, put into the limits and swept once.
   if (ao.label_points && !points.empty()) {
@@ -604,6 +613,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
       out.hypothesis_yaw_rad.push_back(s.q[3]);
       out.hypothesis_cost.push_back(cost);
       if (any_forward && !forward[h]) continue;
+      eligible.emplace_back(cost, s.q);
       if (!have || cost < best_cost) {
         have = true;
         best_cost = cost;
@@ -641,10 +651,29 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
     ++out.evaluations;
     out.hypothesis_yaw_rad.push_back(yaw);
     out.hypothesis_cost.push_back(cost);
+    eligible.emplace_back(cost, q);
     if (h == 0 || cost < best_cost) {
       best_cost = cost;
       best_q = q;
       out.best_hypothesis = static_cast<int>(out.hypothesis_cost.size()) - 1;
+    }
+  }
+  // How sure: the best distinct other hypothesis.
+  if (eligible.size() > 1) {
+    ForwardKinematics(model, best_q, &data);
+    const Eigen::Matrix3Xd best_markers = data.markers;
+    for (const auto& [cost, q] : eligible) {
+      ForwardKinematics(model, q, &data);
+      const double d_mm = 1000.0 * (data.markers - best_markers).colwise().norm().mean();
+      if (d_mm <= ao.distinct_mm) continue;
+      if (out.second_cost < 0.0 || cost < out.second_cost) {
+        out.second_cost = cost;
+        out.second_distance_mm = d_mm;
+      }
+    }
+    if (out.second_cost > 0.0) {
+      out.cost_ratio = best_cost / out.second_cost;
+      out.ambiguous = out.cost_ratio >= ao.ambiguity_ratio;
     }
   }
   for (int r = 0; r < ao.final_rounds; ++r) {

@@ -107,6 +107,12 @@ struct AutoInitOptions {
   // once more; the ICP result is kept when it costs less.
   int icp_iterations = 10;              // >= 0 (0: off)
   double icp_max_pair_m = 0.3;          // > 0
+  // InitResult's confidence: hypotheses farther apart than distinct_mm
+  // (mean marker distance) are distinct labellings; the labelling is
+  // ambiguous when the best costs at least ambiguity_ratio x the best
+  // distinct other one.
+  double distinct_mm = 50.0;       // > 0
+  double ambiguity_ratio = 0.9;    // in (0, 1]
   bool IsValid(std::string* error) const;
 };
 
@@ -125,6 +131,17 @@ struct InitResult {
   std::vector<double> hypothesis_yaw_rad;
   std::vector<double> hypothesis_cost;
   int best_hypothesis = -1;
+  // How sure the labelling is: the lowest cost of a hypothesis whose pose
+  // differs from the best one's (mean marker distance > distinct_mm: e.g.
+  // the legs swapped), and best cost / that cost (in (0, 1]; NaN when every
+  // hypothesis ended at the same pose). ambiguous: ratio >= ambiguity_ratio.
+  double second_cost = -1.0;
+  double second_distance_mm = -1.0;
+  double cost_ratio = -1.0;  // -1: no distinct second hypothesis
+  bool ambiguous = false;
+  // A re-initialisation during tracking: its frame, and whether its pose won.
+  int frame = 0;
+  bool used = true;
 
   nlohmann::json ToJson() const;
 };

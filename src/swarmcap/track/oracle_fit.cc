@@ -5,6 +5,8 @@
 
 #include "swarmcap/body/joint_mapping.h"
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/geometry/triangulation.h"
+#include "swarmcap/likelihood/likelihood.h"
 #include "swarmcap/io/bvh.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
@@ -41,11 +43,90 @@ OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model, const M
   return out;
 }
 
+RefineOptions DetectionFitOptions() {
+  RefineOptions o;
+  o.max_iterations = 50;
+  o.huber_px = 4.0;
+  o.prior_weight = 0.05;
+  o.min_views = 1;
+  return o;
+}
+
+OracleFitResult FitTakeToDetections(const Take& take, const DetectionLabels& labels, const BodyModel& model,
+                                    const RefineOptions& options) {
+  const Detections& det = take.detections;
+  const int nv = det.num_views();
+  SWARMCAP_CHECK(labels.num_views == nv);
+  SWARMCAP_CHECK(labels.labels.size() == static_cast<size_t>(det.num_frames()) * nv);
+  FrameObservations obs;
+  obs.SetRig(take.rig);
+  std::vector<Matrix34d> proj(nv);
+  for (int v = 0; v < nv; ++v) proj[v] = take.rig.cameras[v].ProjectionMatrix();
+  OracleFitResult out;
+  BodyData data(model);
+  Eigen::VectorXd q;
+  std::vector<RefinePair> pairs;
+  for (int f = 0; f < det.num_frames(); ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    obs.SetFrame(det, f);
+    pairs.clear();
+    std::vector<std::vector<int>> seen(kNumMarkers);  // pair indices per marker
+    for (int v = 0; v < nv; ++v) {
+      const std::vector<int>& l = labels.At(f, v);
+      SWARMCAP_CHECK(static_cast<int>(l.size()) == obs.num_detections(v));
+      for (int k = 0; k < static_cast<int>(l.size()); ++k) {
+        if (l[k] < 0) continue;
+        seen[l[k]].push_back(static_cast<int>(pairs.size()));
+        pairs.push_back({l[k], v, obs.undistorted(v).col(k)});
+      }
+    }
+    // The labelled markers' 3-D positions (>= 2 views), for the start.
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame();
+    int triangulated = 0;
+    for (int m = 0; m < kNumMarkers; ++m) {
+      if (seen[m].size() < 2) continue;
+      std::vector<Matrix34d> p;
+      std::vector<Eigen::Vector2d> x;
+      for (int i : seen[m]) {
+        p.push_back(proj[pairs[i].view]);
+        x.push_back(pairs[i].detection);
+      }
+      const TriangulationResult t = TriangulateDlt(p, x);
+      if (!t.ok || !t.in_front_of_all) continue;
+      target.col(m) = t.point_world;
+      ++triangulated;
+    }
+    if (q.size() == 0) {
+      q = triangulated > 0 ? InitialPoseFromMarkers(model, target) : model.RestPose();
+    }
+    int iterations = 0;
+    if (triangulated > 0) iterations += FitPoseToMarkers(model, target, MarkerFitOptions{}, &q, &data).iterations;
+    RefineSummary s;
+    if (!pairs.empty()) {
+      s = RefinePoseToPairs(model, obs, options, pairs, &q, &data);
+    } else {
+      ForwardKinematics(model, q, &data);
+    }
+    iterations += s.iterations;
+    const auto t1 = std::chrono::steady_clock::now();
+    out.poses.frames.push_back(f);
+    out.poses.q.push_back(q);
+    out.markers.frames.push_back(f);
+    out.markers.positions.push_back(Eigen::Matrix3Xd(data.markers));
+    out.rms_mm.push_back(s.final_rms_px);
+    out.iterations.push_back(iterations);
+    out.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+  return out;
+}
+
 void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
                          const std::vector<double>& fitness, const std::vector<long>& evaluations,
                          const std::vector<double>& ms, const nlohmann::json& summary,
-                         const MotionClip* motion) {
+                         const MotionClip* motion, const std::string& extra_header,
+                         const std::vector<std::string>& extra_cells) {
   SWARMCAP_CHECK(poses.size() == markers.size());
+  SWARMCAP_CHECK(extra_header.empty() ? extra_cells.empty() : extra_cells.size() == fitness.size());
   SWARMCAP_CHECK(fitness.size() == static_cast<size_t>(poses.size()));
   SWARMCAP_CHECK(evaluations.size() == fitness.size() && ms.size() == fitness.size());
   const std::string staged = MakeStagingFolder(dir);
@@ -53,12 +134,16 @@ void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const M
     WritePoseCsv(staged + "/poses.csv", poses);
     WriteMarkerCsv(staged + "/markers.csv", markers);
     if (motion) WriteBvh(*motion, staged + "/motion.bvh");
-    std::string frames = "frame,fitness,evaluations,ms\n";
+    std::string frames = "frame,fitness,evaluations,ms";
+    if (!extra_header.empty()) frames += "," + extra_header;
+    frames += "\n";
     char buf[128];
     for (int i = 0; i < poses.size(); ++i) {
-      std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f\n", poses.frames[i], fitness[i],
+      std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f", poses.frames[i], fitness[i],
                     evaluations[i], ms[i]);
       frames += buf;
+      if (!extra_header.empty()) frames += "," + extra_cells[i];
+      frames += "\n";
     }
     WriteFileAtomically(staged + "/frames.csv", frames);
     WriteFileAtomically(staged + "/summary.json", summary.dump(2) + "\n");

@@ -11,6 +11,7 @@
 #include "swarmcap/body/body_model.h"
 #include "swarmcap/io/take.h"
 #include "swarmcap/optim/marker_fit.h"
+#include "swarmcap/track/refine.h"
 
 namespace swarmcap {
 
@@ -34,12 +35,30 @@ struct OracleFitResult {
 OracleFitResult FitTakeToTruth(const Take& take, const BodyModel& model,
                                const MarkerFitOptions& options = {});
 
+// The floor at the take's detection quality (`fit --from-detections`):
+// every frame fitted to its noisy 2-D detections with the TRUE association
+// (detection_labels.csv): the labelled markers seen in >= 2 views are
+// triangulated (DLT) and the model fitted to them in 3-D (warm start from
+// the previous frame; frame 0 from InitialPoseFromMarkers), then
+// RefinePoseToPairs minimises the Cauchy-robust reprojection error of
+// every labelled detection. No per-frame tracker that has to find the
+// association itself can do better at that noise. rms_mm holds the final
+// reprojection RMS in PIXELS here, iterations the LM iterations.
+// `labels` must match the take's detections (checked).
+// The RefineOptions of the floor: 50 iterations, kernel 4 px, prior 0.05.
+RefineOptions DetectionFitOptions();
+OracleFitResult FitTakeToDetections(const Take& take, const DetectionLabels& labels, const BodyModel& model,
+                                    const RefineOptions& options = DetectionFitOptions());
+
 // Writes a tracker-style output folder (poses.csv, markers.csv, frames.csv
 // with `frame,fitness,evaluations,ms`, summary.json, and motion.bvh when
 // `motion` is given) without leaving a half-written one.
 void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const MarkerTrack& markers,
                          const std::vector<double>& fitness, const std::vector<long>& evaluations,
                          const std::vector<double>& ms, const nlohmann::json& summary,
-                         const MotionClip* motion = nullptr);
+                         const MotionClip* motion = nullptr, const std::string& extra_header = "",
+                         const std::vector<std::string>& extra_cells = {});
+// (extra_header, e.g. "support,reproj_px", is appended to frames.csv's
+// header and extra_cells[i] to row i, each after a comma.)
 
 }  // namespace swarmcap

@@ -25,10 +25,7 @@ bool RefineOptions::IsValid(std::string* error) const {
 
 namespace {
 
-struct Pair {
-  int marker, view;
-  Eigen::Vector2d detection;
-};
+using Pair = RefinePair;
 
 // Undistorted projection and its Jacobian with respect to the world point.
 bool ProjectWithJacobian(const CameraProjector& p, const Eigen::Vector3d& x, Eigen::Vector2d* px,
@@ -91,18 +88,12 @@ double Rms(const FrameObservations& obs, const BodyData& data, const std::vector
   return std::sqrt(s / pairs.size());
 }
 
-}  // namespace
-
-RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
-                         Eigen::VectorXd* q, BodyData* data) {
-  std::string error;
-  SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
-  model.Check(*data);
+// The LM of RefinePose and RefinePoseToPairs: `associate` (when set)
+// redoes *pairs after every accepted step.
+RefineSummary Minimize(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
+                       bool associate, std::vector<Pair>* pairs_in, Eigen::VectorXd* q, BodyData* data) {
+  std::vector<Pair>& pairs = *pairs_in;
   RefineSummary summary;
-  ForwardKinematics(model, *q, data);
-  std::vector<Pair> pairs;
-  pairs.reserve(kNumMarkers * obs.num_views());
-  Associate(obs, *data, options, &pairs);
   summary.initial_rms_px = Rms(obs, *data, pairs);
   summary.pairs = static_cast<int>(pairs.size());
   if (pairs.empty()) return summary;
@@ -152,7 +143,7 @@ RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, c
     summary.iterations = it + 1;
     if (!improved) break;
     // Re-associate at the new pose and continue from its cost.
-    Associate(obs, *data, options, &pairs);
+    if (associate) Associate(obs, *data, options, &pairs);
     if (pairs.empty()) break;
     const double before = cost;
     cost = Cost(obs, *data, pairs, options) + w2 * (*q - q0).squaredNorm();
@@ -161,6 +152,31 @@ RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, c
   summary.pairs = static_cast<int>(pairs.size());
   summary.final_rms_px = Rms(obs, *data, pairs);
   return summary;
+}
+
+}  // namespace
+
+RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
+                         Eigen::VectorXd* q, BodyData* data) {
+  std::string error;
+  SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
+  model.Check(*data);
+  ForwardKinematics(model, *q, data);
+  std::vector<Pair> pairs;
+  pairs.reserve(kNumMarkers * obs.num_views());
+  Associate(obs, *data, options, &pairs);
+  return Minimize(model, obs, options, true, &pairs, q, data);
+}
+
+RefineSummary RefinePoseToPairs(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
+                                const std::vector<RefinePair>& pairs, Eigen::VectorXd* q, BodyData* data) {
+  std::string error;
+  SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
+  model.Check(*data);
+  for (const RefinePair& p : pairs) SWARMCAP_CHECK(p.marker >= 0 && p.marker < kNumMarkers && p.view >= 0 && p.view < obs.num_views());
+  ForwardKinematics(model, *q, data);
+  std::vector<Pair> fixed = pairs;
+  return Minimize(model, obs, options, false, &fixed, q, data);
 }
 
 }  // namespace swarmcap

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -43,5 +44,19 @@ struct RefineSummary {
 // refined pose's kinematics on return.
 RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs,
                          const RefineOptions& options, Eigen::VectorXd* q, BodyData* data);
+
+// One known (marker, view) -> detection association; `detection` in
+// undistorted pixels of obs's cameras.
+struct RefinePair {
+  int marker = 0, view = 0;
+  Eigen::Vector2d detection = Eigen::Vector2d::Zero();
+};
+
+// The same Levenberg-Marquardt on a fixed association (no gate, no
+// re-association; options.gate_px and min_views are unused): the fit of
+// `fit --from-detections` to labelled detections. obs supplies the
+// cameras only.
+RefineSummary RefinePoseToPairs(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
+                                const std::vector<RefinePair>& pairs, Eigen::VectorXd* q, BodyData* data);
 
 }  // namespace swarmcap

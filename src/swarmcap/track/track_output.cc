@@ -1,9 +1,12 @@
 #include "swarmcap/track/track_output.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+
+#include <fmt/core.h>
 
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/io/bvh.h"
@@ -179,8 +182,49 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
                    {"frames_tried", recovery_frames},
                    {"frames_recovered", recovered}};
   j["fitness"] = {{"median", Percentile(fitness, 50)}, {"max", n ? *std::max_element(fitness.begin(), fitness.end()) : 0.0}};
+  j["quality"] = QualityJson(options, result);
   j["eval"] = eval ? EvalResultToJson(*eval) : nlohmann::json();
   return j;
+}
+
+std::vector<StatusRange> NonTrackedRanges(const TrackResult& result) {
+  std::vector<StatusRange> out;
+  for (const FrameEstimate& f : result.frames) {
+    if (f.status == "tracked") continue;
+    if (!out.empty() && out.back().status == f.status && out.back().last + 1 == f.frame) {
+      out.back().last = f.frame;
+    } else {
+      out.push_back({f.status, f.frame, f.frame});
+    }
+  }
+  return out;
+}
+
+nlohmann::json QualityJson(const TrackerOptions& options, const TrackResult& result) {
+  nlohmann::json q;
+  std::map<std::string, int> counts = {{"tracked", 0}, {"uncertain", 0}, {"lost", 0}, {"recovered", 0}};
+  std::vector<double> support;
+  for (const FrameEstimate& f : result.frames) {
+    ++counts[f.status];
+    support.push_back(f.quality.support);
+  }
+  q["counts"] = counts;
+  nlohmann::json ranges = nlohmann::json::array();
+  for (const StatusRange& r : NonTrackedRanges(result)) {
+    ranges.push_back({{"status", r.status}, {"first", r.first}, {"last", r.last}});
+  }
+  q["non_tracked"] = ranges;
+  q["support"] = {{"median", Percentile(support, 50)}, {"p5", Percentile(support, 5)}};
+  q["thresholds"] = {{"match_px", options.quality.match_px},
+                     {"lost_support", options.quality.lost_support},
+                     {"limb_support", options.quality.limb_support}};
+  nlohmann::json reinits = nlohmann::json::array();
+  for (const InitResult& r : result.reinits) {
+    reinits.push_back({{"frame", r.frame}, {"used", r.used}, {"cost", r.cost}, {"evaluations", r.evaluations},
+                       {"ms", r.ms}, {"triangulated_points", r.triangulated_points}});
+  }
+  q["reinit"] = {{"enabled", options.reinit}, {"interval", options.reinit_interval}, {"runs", reinits}};
+  return q;
 }
 
 void WriteTrackFolder(const std::string& dir, const TrackResult& result, const MotionClip& motion,
@@ -189,12 +233,19 @@ void WriteTrackFolder(const std::string& dir, const TrackResult& result, const M
   SWARMCAP_CHECK(result.frames.size() == static_cast<size_t>(result.poses.size()));
   std::vector<double> fitness, ms;
   std::vector<long> evaluations;
+  std::vector<std::string> quality;
   for (const FrameEstimate& f : result.frames) {
     fitness.push_back(f.fitness);
     evaluations.push_back(f.evaluations);
     ms.push_back(f.ms);
+    std::string unsupported;
+    for (const std::string& p : f.quality.unsupported) unsupported += (unsupported.empty() ? "" : "|") + p;
+    quality.push_back(fmt::format("{:.4f},{},{},{}", f.quality.support,
+                                  std::isfinite(f.quality.reproj_px) ? fmt::format("{:.3f}", f.quality.reproj_px) : "",
+                                  f.status, unsupported));
   }
-  WriteEstimateFolder(dir, result.poses, result.markers, fitness, evaluations, ms, summary, &motion);
+  WriteEstimateFolder(dir, result.poses, result.markers, fitness, evaluations, ms, summary, &motion,
+                      "support,reproj_px,status,unsupported", quality);
 }
 
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
@@ -214,6 +265,7 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
     EvalOptions eo;
     eo.truth_label = take_dir + "/truth.csv";
     eo.estimate_label = "track";
+    eo.allow_missing = true;  // a truth.csv may hold only some frames: evaluate those
     report.eval = Evaluate(*take.truth, report.result.markers, eo);
   }
   report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);

@@ -4,12 +4,14 @@
 //   poses.csv     frame,q0..q44                (io/take_files.h)
 //   markers.csv   frame,marker,x,y,z           (the model's 19 markers)
 //   motion.bvh    the subject skeleton animated by the estimate
-//   frames.csv    frame,fitness,evaluations,ms
+//   frames.csv    frame,fitness,evaluations,ms,support,reproj_px,status,unsupported
+//                 (the quality record of quality.h)
 //   summary.json  settings, timings, init, and the eval result vs truth
 #pragma once
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -42,6 +44,16 @@ MotionClip EstimateMotionClip(const BodyModel& model, const MotionClip& subject,
 
 // Median and 95th percentile (linear interpolation); 0 for an empty list.
 double Percentile(std::vector<double> v, double pct);
+
+// A run of consecutive frames with the same non-`tracked` status.
+struct StatusRange {
+  std::string status;
+  int first = 0, last = 0;
+};
+std::vector<StatusRange> NonTrackedRanges(const TrackResult& result);
+// summary.json's "quality": counts per status, the non-tracked ranges, the
+// thresholds, the re-initialisations.
+nlohmann::json QualityJson(const TrackerOptions& options, const TrackResult& result);
 
 // summary.json of a tracking run. `eval` when the take has truth.
 nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult& result, const EvalResult* eval);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <cmath>
 #include <string>
 
@@ -99,6 +100,8 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(recovery_sigma_scale > 0.0) || !std::isfinite(recovery_sigma_scale)) {
     return fail("recovery_sigma_scale must be > 0");
   }
+  if (!quality.IsValid(&sub)) return fail(sub);
+  if (reinit_interval < 1) return fail("reinit_interval must be >= 1");
   if (threads < 1) return fail("threads must be >= 1");
   if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
@@ -111,6 +114,7 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.point_prior_weight = 0.0;
   base.refine = false;
   base.recovery_sweeps = 0;
+  base.reinit = false;
   return base;
 }
 
@@ -399,18 +403,23 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   out.p0_scale = tracker.p0_scale();
   out.sigma_translation_m = tracker.sigma()[0];
   out.sigma_angle_rad = tracker.sigma()[3];
+  // The automatic initialisation is the six-stage annealed PSO's, whatever tracks.
+  std::unique_ptr<Tracker> init_tracker;
+  auto auto_init = [&](int frame) {
+    if (options.algorithm == "apso") return InitializeAuto(tracker, take.detections, frame);
+    if (!init_tracker) {
+      TrackerOptions init_options = options;
+      init_options.algorithm = "apso";
+      init_tracker = std::make_unique<Tracker>(model, take.rig, take.info.fps, init_options);
+    }
+    return InitializeAuto(*init_tracker, take.detections, frame);
+  };
   if (options.init == "truth") {
     out.init = InitializeFromTruth(take, model);
     tracker.SetFrame(take.detections, 0);
     out.init.cost = tracker.Cost(out.init.q);
-  } else if (options.algorithm == "apso") {
-    out.init = InitializeAuto(tracker, take.detections, 0);
   } else {
-    // The automatic initialisation is the six-stage annealed PSO's, whatever tracks.
-    TrackerOptions init_options = options;
-    init_options.algorithm = "apso";
-    Tracker init_tracker(model, take.rig, take.info.fps, init_options);
-    out.init = InitializeAuto(init_tracker, take.detections, 0);
+    out.init = auto_init(0);
   }
   tracker.ResetOptimizer();
   BodyData data(model);
@@ -420,18 +429,73 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   // Not for the filters: their particle set carries between frames, and
   // extra sweeps would advance it.
   const bool may_recover = options.recovery_sweeps > 0 && !FindTrackerAlgorithm(options.algorithm)->keeps_particles;
+  bool lost = false;       // the body is lost (since the last supported frame)
+  int frames_lost = 0;     // frames with detections since it was lost
+  int last_good = -1;      // the last frame that was not lost (the recovery's reference window)
   for (int f = 0; f < n; ++f) {
-    const Eigen::VectorXd center = PredictCenter(options, model, previous, before_previous);
-    FrameEstimate est = tracker.TrackFrame(take.detections, f, center);
-    if (may_recover && f > 0) {
-      // The reference: the lowest cost of the last kRecoveryWindow frames.
-      double reference = out.frames.back().fitness;
-      for (int k = std::max(0, f - kRecoveryWindow); k < f; ++k) reference = std::min(reference, out.frames[k].fitness);
-      if (est.fitness > options.recovery_ratio * reference + options.recovery_margin) tracker.Recover(previous, &est);
+    long detections = 0;
+    for (int v = 0; v < take.detections.num_views(); ++v) detections += take.detections.At(f, v).cols();
+    FrameEstimate est;
+    if (detections == 0) {
+      // Nothing to see: no search (every pose would score alike); the last
+      // pose is held and flagged lost.
+      const auto t0 = std::chrono::steady_clock::now();
+      tracker.SetFrame(take.detections, f);
+      est.frame = f;
+      est.q = previous;
+      est.fitness = tracker.Cost(previous);
+      est.evaluations = 1;
+      est.held = true;
+      est.ms = MsSince(t0);
+    } else {
+      const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
+      est = tracker.TrackFrame(take.detections, f, center);
+      if (may_recover && !lost && f > 0 && last_good >= 0) {
+        // The reference: the lowest cost of the last kRecoveryWindow frames.
+        double reference = out.frames[last_good].fitness;
+        for (int k = std::max(0, last_good + 1 - kRecoveryWindow); k <= last_good; ++k) {
+          if (!out.frames[k].held) reference = std::min(reference, out.frames[k].fitness);
+        }
+        if (est.fitness > options.recovery_ratio * reference + options.recovery_margin) tracker.Recover(previous, &est);
+      }
+      if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {
+        // Re-initialise from the detections rather than search around a wrong pose.
+        InitResult r = auto_init(f);
+        r.frame = f;
+        tracker.SetFrame(take.detections, f);
+        double cost = tracker.Cost(r.q);
+        est.evaluations += r.evaluations + 1;
+        if (options.refine) {
+          tracker.Refine(&r.q, &cost);
+          ++est.evaluations;
+        }
+        r.used = cost < est.fitness;
+        r.cost = cost;
+        if (r.used) {
+          est.q = r.q;
+          est.fitness = cost;
+        }
+        est.reinitialised = true;
+        est.ms += r.ms;
+        out.reinits.push_back(std::move(r));
+      }
+      if (lost) ++frames_lost;
     }
-    if (f >= 1) before_previous = previous;
-    previous = est.q;
     ForwardKinematics(model, est.q, &data);
+    est.quality = AssessFrame(model, tracker.observations(), data.markers, options.quality);
+    if (est.quality.lost) {
+      est.status = "lost";
+      if (!lost) frames_lost = 0;
+      lost = true;
+    } else {
+      est.status = lost ? "recovered" : (est.quality.unsupported.empty() ? "tracked" : "uncertain");
+      if (lost) before_previous.resize(0);  // no velocity across a lost stretch
+      lost = false;
+      last_good = f;
+    }
+    if (!est.held && !lost && f >= 1 && out.frames.back().status != "lost") before_previous = previous;
+    if (lost) before_previous.resize(0);
+    previous = est.q;
     out.poses.frames.push_back(f);
     out.poses.q.push_back(est.q);
     out.markers.frames.push_back(f);

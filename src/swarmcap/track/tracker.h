@@ -50,6 +50,7 @@
 #include "swarmcap/optim/optimizer.h"
 #include "swarmcap/track/init.h"
 #include "swarmcap/track/presets.h"
+#include "swarmcap/track/quality.h"
 #include "swarmcap/track/refine.h"
 
 namespace swarmcap {
@@ -171,13 +172,26 @@ struct TrackerOptions {
   double recovery_margin = 0.05;      // >= 0, in cost units
   double recovery_sigma_scale = 2.0;  // > 0
 
+  // Not in the paper: knowing when it fails (quality.h). Every frame is
+  // assessed from the detections; a frame whose views are all empty is not
+  // searched (the last pose is held, flagged lost). While the body is lost,
+  // no recovery sweeps run around the wrong pose: on the first frame with
+  // detections, and every reinit_interval frames after while still lost,
+  // the automatic initialisation (init.h) runs on that frame and its pose
+  // replaces the tracked one when it costs less; the frame on which support
+  // returns is `recovered`. reinit false: never re-initialise.
+  QualityOptions quality;
+  bool reinit = true;
+  int reinit_interval = 5;  // >= 1
+
   int threads = 1;     // >= 1
   uint64_t seed = 1;
   std::string init = "truth";  // "truth" | "auto" (init.h)
   AutoInitOptions auto_init;
 
   // The paper's tracker: zero-velocity model, every starting particle
-  // sampled, no point prior, no refinement, no recovery; everything else
+  // sampled, no point prior, no refinement, no recovery, no
+  // re-initialisation (frames are still assessed); everything else
   // as `base`. The defaults above are swarmcap's tracker (the paper's plus
   // those five).
   static TrackerOptions Paper(TrackerOptions base);
@@ -211,6 +225,11 @@ struct FrameEstimate {
   bool refined = false;       // the refinement was kept
   int recovery_sweeps = 0;    // extra sweeps run by the recovery
   bool recovered = false;     // one of them won
+  // Quality (quality.h), set by TrackTake.
+  FrameQuality quality;
+  std::string status = "tracked";  // tracked | uncertain | lost | recovered
+  bool reinitialised = false;      // the re-initialisation ran (and *q is its pose when it won)
+  bool held = false;               // no detection at all: not searched, the last pose held
 };
 
 // One pass of the six stages.
@@ -331,6 +350,9 @@ struct TrackResult {
   double sigma_translation_m = 0.0;  // after p0_scale
   double sigma_angle_rad = 0.0;      // after p0_scale
   InitResult init;
+  // Re-initialisations of a lost body (TrackerOptions::reinit), with the
+  // frame each ran on (InitResult::frame) and whether it won.
+  std::vector<InitResult> reinits;
   PoseTrack poses;
   MarkerTrack markers;
   std::vector<FrameEstimate> frames;

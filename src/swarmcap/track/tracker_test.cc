@@ -550,7 +550,7 @@ TEST(TrackOutput, TheFolderHoldsEveryFileAndTheBvhMatchesTheMarkers) {
   EXPECT_NEAR(s["eval"]["mean_mm"].get<double>(), rep.eval->mean_mm, 1e-12);
 
   const std::vector<std::string> lines = SplitLines(ReadFileToString(out + "/frames.csv"));
-  EXPECT_EQ(lines[0], "frame,fitness,evaluations,ms");
+  EXPECT_EQ(lines[0], "frame,fitness,evaluations,ms,support,reproj_px,status,unsupported");
   EXPECT_GE(static_cast<int>(lines.size()), fx->take.detections.num_frames() + 1);
 
   // motion.bvh, read back, gives markers.csv.
