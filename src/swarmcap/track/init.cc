@@ -583,7 +583,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   tracker.SetFrame(detections, frame);
   Eigen::VectorXd best_q;
   double best_cost = 0.0;
-  std::vector<std::pair<double, Eigen::VectorXd>> eligible;  // (cost, pose) of the hypotheses that may win
+  std::vector<std::pair<double, Eigen::VectorXd>> eligible;  // (cost, pose) of every hypothesis
   // Hypotheses from labelled points: each labelling is fitted by
   // Levenberg-Marquardt, put into the limits and swept once.
   if (ao.label_points && !points.empty()) {
@@ -612,8 +612,8 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
       const double cost = free_search.Cost(s.q);
       out.hypothesis_yaw_rad.push_back(s.q[3]);
       out.hypothesis_cost.push_back(cost);
+      eligible.emplace_back(cost, s.q);  // every hypothesis, also one the feet rule rejects
       if (any_forward && !forward[h]) continue;
-      eligible.emplace_back(cost, s.q);
       if (!have || cost < best_cost) {
         have = true;
         best_cost = cost;

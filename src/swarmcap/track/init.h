@@ -131,10 +131,11 @@ struct InitResult {
   std::vector<double> hypothesis_yaw_rad;
   std::vector<double> hypothesis_cost;
   int best_hypothesis = -1;
-  // How sure the labelling is: the lowest cost of a hypothesis whose pose
-  // differs from the best one's (mean marker distance > distinct_mm: e.g.
-  // the legs swapped), and best cost / that cost (in (0, 1]; NaN when every
-  // hypothesis ended at the same pose). ambiguous: ratio >= ambiguity_ratio.
+  // How sure the labelling is: the lowest cost of any hypothesis whose pose
+  // differs from the chosen one's (mean marker distance > distinct_mm: e.g.
+  // the legs swapped), and chosen cost / that cost (-1 when every
+  // hypothesis ended at the same pose; > 1 when the feet-forward rule chose
+  // a labelling over a cheaper one). ambiguous: ratio >= ambiguity_ratio.
   double second_cost = -1.0;
   double second_distance_mm = -1.0;
   double cost_ratio = -1.0;  // -1: no distinct second hypothesis
