@@ -297,6 +297,36 @@ TEST(Cli, TrackSmoothParsesItsModes) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["smooth"]["mode"], "offline");
   fs::remove_all(take);
+TEST(Cli, FitFromDetectionsAndTrackStrictExitsFourOnLostFrames) {
+  const std::string take = Tmp("take_lost"), fit = Tmp("fit_det"), out = Tmp("track_lost");
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.6 --noise-mm 5 --out " + take).code, 0);
+  ASSERT_TRUE(fs::exists(take + "/detection_labels.csv"));
+  Result r = RunCli("fit --from-detections --take " + take + " --out " + fit);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("detection floor"), std::string::npos) << r.out;
+  // Drop every detection of frames 5-7 (and their labels no longer match: fit refuses them).
+  std::ifstream in(take + "/detections.csv");
+  std::string line, kept;
+  std::getline(in, line);
+  kept = line + "\n";
+  while (std::getline(in, line)) {
+    const int frame = std::stoi(line.substr(0, line.find(',')));
+    if (frame < 5 || frame > 7) kept += line + "\n";
+  }
+  in.close();
+  std::ofstream(take + "/detections.csv") << kept;
+  EXPECT_EQ(RunCli("fit --from-detections --take " + take + " --out " + fit).code, 3);
+  const std::string args = "track --quiet --particles 10 --iterations 3 --head-particles 5 --head-iterations 3 --take " +
+                           take + " --out " + out;
+  r = RunCli(args);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lost (frames 5-"), std::string::npos) << r.out;
+  r = RunCli(args + " --strict");
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
+  fs::remove_all(take);
+  fs::remove_all(fit);
   fs::remove_all(out);
 }
 
@@ -403,8 +433,10 @@ TEST(CliOutputs, ChecksComeBeforeTheWork) {
   r = RunCli("synth --motion builtin:walk --out /proc/swarmcap_no_such_place");
   EXPECT_EQ(r.code, 2) << r.out;
   fs::remove(file);
-  // take.json says more frames than truth.csv has: refused before tracking,
-  // naming take.json's field, with no hint of a flag track does not have.
+  // take.json says more frames than the data has: no failure after the work
+  // (issue 12) and no refusal either (issue 10: a truth.csv may hold some
+  // frames): the frames without detections are flagged lost, a warning says
+  // truth.csv covers 5 of the 50 frames, and the eval covers those 5.
   const std::string take = CopyOfShortTake("more_frames");
   std::string info = Get(take + "/take.json");
   const size_t at = info.find("\"frames\": 5,");
@@ -412,11 +444,15 @@ TEST(CliOutputs, ChecksComeBeforeTheWork) {
   info.replace(at, 11, "\"frames\": 50");
   Put(take + "/take.json", info);
   const std::string out = Tmp("more_frames_out");
-  r = RunCli("track --quiet --take " + take + " --out " + out);
-  EXPECT_EQ(r.code, 3) << r.out;
-  EXPECT_TRUE(Has(r, "take.json: field 'frames'")) << r.out;
+  r = RunCli("track --quiet --smooth off --take " + take + " --out " + out);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(Has(r, "holds 5 of the 50 frames of take.json")) << r.out;
   EXPECT_FALSE(Has(r, "--allow-missing")) << r.out;
-  EXPECT_FALSE(fs::exists(out));
+  const auto summary = nlohmann::json::parse(Get(out + "/summary.json"));
+  EXPECT_EQ(summary["eval"]["frames"].get<int>(), 5);
+  EXPECT_EQ(summary["take_warnings"]["frames_without_truth"].get<int>(), 45);
+  EXPECT_GE(summary["quality"]["counts"]["lost"].get<int>(), 45);
+  fs::remove_all(out);
   fs::remove_all(take);
 }
 

@@ -140,6 +140,14 @@ TakeWarnings FindTakeWarnings(const Take& take, const std::string& dir, const De
                                     w.frames_without_detections, frames));
     }
   }
+  // A truth.csv for only some frames is valid (the evaluation covers those);
+  // say so, since take.json's count may also be wrong.
+  if (take.truth && take.truth->size() < frames) {
+    w.frames_without_truth = frames - take.truth->size();
+    w.lines.push_back(fmt::format("{}/truth.csv: holds {} of the {} frames of take.json; the evaluation covers "
+                                  "only those",
+                                  dir, take.truth->size(), frames));
+  }
   // A camera that none of the truth markers projects into (sampled frames)
   // cannot help: it faces away, or sits inside or far from the volume.
   if (take.truth && take.truth->size() > 0) {
@@ -210,6 +218,9 @@ void WriteTakeFiles(const Take& take, const OutputFolder& out) {
   WriteCamerasJson(take.rig, out.Path("cameras.json"));
   WriteDetectionsCsv(out.Path("detections.csv"), take.detections);
   if (take.truth) WriteMarkerCsv(out.Path("truth.csv"), *take.truth);
+  if (take.detection_labels) {
+    WriteDetectionLabelsCsv(out.Path("detection_labels.csv"), take.detections, *take.detection_labels);
+  }
   WriteBvh(take.subject, out.Path("subject.bvh"));
 }
 
@@ -226,6 +237,7 @@ nlohmann::json TakeWarnings::ToJson() const {
           {"empty_views", empty_views},
           {"frames_without_detections", frames_without_detections},
           {"views_missing_truth", views_missing_truth},
+          {"frames_without_truth", frames_without_truth},
           {"count", lines.size()}};
 }
 

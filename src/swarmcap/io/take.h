@@ -6,6 +6,9 @@
 //   cameras.json    the calibration (camera/calibration_io.h)
 //   detections.csv  frame,view,u,v  (pixels, unlabelled)
 //   truth.csv       frame,marker,x,y,z  (metres; when known)
+//   detection_labels.csv  row,marker: the true marker of every detection
+//                   (synthetic takes; written by WriteTake, never read by
+//                   ReadTake: ReadDetectionLabelsCsv, for evaluation only)
 //   subject.bvh     the subject's skeleton; its single frame is the
 //                   subject's calibration pose (see docs/FORMATS.md)
 #pragma once
@@ -49,6 +52,7 @@ struct TakeWarnings {
   std::vector<int> empty_views;           // views without a single detection
   int frames_without_detections = 0;      // frames no view detected anything in
   std::vector<int> views_missing_truth;   // views none of the truth markers projects into
+  int frames_without_truth = 0;           // frames of take.json that truth.csv does not hold
   std::vector<std::string> lines;         // the warnings, one sentence each
 
   bool empty() const { return lines.empty(); }
@@ -60,6 +64,9 @@ struct Take {
   Rig rig;
   Detections detections;
   std::optional<MarkerTrack> truth;
+  // Written to detection_labels.csv when set (synthetic takes); ReadTake
+  // leaves it empty: the tracker never sees it.
+  std::optional<DetectionLabels> detection_labels;
   MotionClip subject;  // skeleton + one calibration frame
   TakeWarnings warnings;  // filled by ReadTake
 };

@@ -1,6 +1,7 @@
 #include "swarmcap/track/track_output.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -182,8 +183,49 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
                    {"frames_tried", recovery_frames},
                    {"frames_recovered", recovered}};
   j["fitness"] = {{"median", Percentile(fitness, 50)}, {"max", n ? *std::max_element(fitness.begin(), fitness.end()) : 0.0}};
+  j["quality"] = QualityJson(options, result);
   j["eval"] = eval ? EvalResultToJson(*eval) : nlohmann::json();
   return j;
+}
+
+std::vector<StatusRange> NonTrackedRanges(const TrackResult& result) {
+  std::vector<StatusRange> out;
+  for (const FrameEstimate& f : result.frames) {
+    if (f.status == "tracked") continue;
+    if (!out.empty() && out.back().status == f.status && out.back().last + 1 == f.frame) {
+      out.back().last = f.frame;
+    } else {
+      out.push_back({f.status, f.frame, f.frame});
+    }
+  }
+  return out;
+}
+
+nlohmann::json QualityJson(const TrackerOptions& options, const TrackResult& result) {
+  nlohmann::json q;
+  std::map<std::string, int> counts = {{"tracked", 0}, {"uncertain", 0}, {"lost", 0}, {"recovered", 0}};
+  std::vector<double> support;
+  for (const FrameEstimate& f : result.frames) {
+    ++counts[f.status];
+    support.push_back(f.quality.support);
+  }
+  q["counts"] = counts;
+  nlohmann::json ranges = nlohmann::json::array();
+  for (const StatusRange& r : NonTrackedRanges(result)) {
+    ranges.push_back({{"status", r.status}, {"first", r.first}, {"last", r.last}});
+  }
+  q["non_tracked"] = ranges;
+  q["support"] = {{"median", Percentile(support, 50)}, {"p5", Percentile(support, 5)}};
+  q["thresholds"] = {{"match_px", options.quality.match_px},
+                     {"lost_support", options.quality.lost_support},
+                     {"limb_support", options.quality.limb_support}};
+  nlohmann::json reinits = nlohmann::json::array();
+  for (const InitResult& r : result.reinits) {
+    reinits.push_back({{"frame", r.frame}, {"used", r.used}, {"cost", r.cost}, {"evaluations", r.evaluations},
+                       {"ms", r.ms}, {"triangulated_points", r.triangulated_points}});
+  }
+  q["reinit"] = {{"enabled", options.reinit}, {"interval", options.reinit_interval}, {"runs", reinits}};
+  return q;
 }
 
 void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const MotionClip& motion,
@@ -192,12 +234,19 @@ void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const M
   SWARMCAP_CHECK(result.frames.size() == static_cast<size_t>(result.poses.size()));
   std::vector<double> fitness, ms;
   std::vector<long> evaluations;
+  std::vector<std::string> quality;
   for (const FrameEstimate& f : result.frames) {
     fitness.push_back(f.fitness);
     evaluations.push_back(f.evaluations);
     ms.push_back(f.ms);
+    std::string unsupported;
+    for (const std::string& p : f.quality.unsupported) unsupported += (unsupported.empty() ? "" : "|") + p;
+    quality.push_back(fmt::format("{:.4f},{},{},{}", f.quality.support,
+                                  std::isfinite(f.quality.reproj_px) ? fmt::format("{:.3f}", f.quality.reproj_px) : "",
+                                  f.status, unsupported));
   }
-  WriteEstimateFiles(out, result.poses, result.markers, fitness, evaluations, ms, summary, &motion);
+  WriteEstimateFiles(out, result.poses, result.markers, fitness, evaluations, ms, summary, &motion,
+                     "support,reproj_px,status,unsupported", quality);
 }
 
 TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
@@ -220,6 +269,7 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
     EvalOptions eo;
     eo.truth_label = take_dir + "/truth.csv";
     eo.estimate_label = "track";
+    eo.allow_missing = true;  // a truth.csv may hold only some frames: evaluate those
     report.eval = Evaluate(*take.truth, report.result.markers, eo);
   }
   report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
@@ -248,19 +298,13 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
     throw InputError(take_dir + "/truth.csv", 0, "",
                      "--init truth needs the take's ground truth; this take has none (use --init auto)");
   }
-  if (take.truth) {
-    // The evaluation after the tracking needs the truth of every frame.
-    std::vector<char> has(take.info.num_frames, 0);
-    for (int f : take.truth->frames) has[f] = 1;
-    const auto missing = std::find(has.begin(), has.end(), 0);
-    if (missing != has.end()) {
-      throw InputError(take_dir + "/take.json", 0, "frames",
-                       fmt::format("the take has {} frames but truth.csv has none for frame {} ({} of {} frames "
-                                   "without truth); correct take.json's frames, or remove truth.csv to track "
-                                   "without an evaluation (--init auto)",
-                                   take.info.num_frames, missing - has.begin(),
-                                   std::count(has.begin(), has.end(), 0), take.info.num_frames));
-    }
+  // A truth.csv may hold only some frames: the tracking is evaluated on
+  // those (TrackLoadedTake). --init truth needs frame 0's, checked here,
+  // before the work.
+  if (options.init == "truth" &&
+      std::find(take.truth->frames.begin(), take.truth->frames.end(), 0) == take.truth->frames.end()) {
+    throw InputError(take_dir + "/truth.csv", 0, "frame",
+                     "--init truth needs the truth of frame 0; this truth.csv has none (use --init auto)");
   }
   TrackReport report = TrackLoadedTake(take, take_dir, options, mapping_path, progress, smoother);
   WriteTrackFiles(out, report.result, report.motion, report.summary);
