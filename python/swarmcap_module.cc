@@ -289,17 +289,28 @@ PYBIND11_MODULE(swarmcap, m) {
           "frames",
           [](const PyTrackResult& r) {
             std::vector<int> frame;
-            std::vector<double> fitness, ms;
+            std::vector<double> fitness, ms, support, reproj_px;
             std::vector<long> evaluations;
+            std::vector<std::string> status, unsupported;
             for (const FrameEstimate& f : r.report.result.frames) {
               frame.push_back(f.frame);
               fitness.push_back(f.fitness);
               evaluations.push_back(f.evaluations);
               ms.push_back(f.ms);
+              support.push_back(f.quality.support);
+              reproj_px.push_back(f.quality.reproj_px);
+              status.push_back(f.status);
+              std::string u;
+              for (const std::string& p : f.quality.unsupported) u += (u.empty() ? "" : "|") + p;
+              unsupported.push_back(u);
             }
-            return py::dict("frame"_a = frame, "fitness"_a = fitness, "evaluations"_a = evaluations, "ms"_a = ms);
+            return py::dict("frame"_a = frame, "fitness"_a = fitness, "evaluations"_a = evaluations, "ms"_a = ms,
+                            "support"_a = support, "reproj_px"_a = reproj_px, "status"_a = status,
+                            "unsupported"_a = unsupported);
           },
-          "the per-frame columns of frames.csv, as lists")
+          "the columns of frames.csv, as lists: frame, fitness, evaluations, ms, support (share of markers\n"
+          "matched in >= 2 views), reproj_px (NaN when none), status (tracked|uncertain|lost|recovered),\n"
+          "unsupported (the limbs without support, '|'-joined)")
       .def_property_readonly("summary", [](const PyTrackResult& r) { return r.report.summary.dump(); },
                              "summary.json as text")
       .def_property_readonly("mean_mm",

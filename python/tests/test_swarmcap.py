@@ -89,6 +89,12 @@ def test_track_equals_cli_markers_csv(take_dir, tmp_path):
     assert r.mean_mm == pytest.approx(summary["eval"]["mean_mm"], abs=1e-9)
     assert r.mean_mm < 20.0
     assert len(r.frames["fitness"]) == 6
+    # The quality columns are frames.csv's.
+    with open(os.path.join(out, "frames.csv")) as f:
+        rows = list(csv.DictReader(f))
+    assert [row["status"] for row in rows] == r.frames["status"]
+    assert all(row["status"] == "tracked" for row in rows)
+    assert [float(row["support"]) for row in rows] == pytest.approx(r.frames["support"], abs=1e-4)
 
 
 def test_track_from_take_object_is_deterministic(take_dir):
