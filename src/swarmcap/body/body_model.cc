@@ -78,8 +78,10 @@ Locks ComputeLocks(const Skeleton& s, const BodyModelOptions& options, const Mot
   Locks locks;
   locks.rotation.assign(n, Eigen::Matrix3d::Identity());
   locks.translation.resize(n);
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(s.num_channels);
-  for (size_t j = 0; j < n; ++j) locks.translation[j] = JointLocalTransform(s.joints[j], zero).translation();
+  // At rest a position channel of a non-root joint holds its OFFSET component
+  // (Skeleton::RestFrame), not 0: the bone keeps its length.
+  const Eigen::VectorXd rest = s.RestFrame();
+  for (size_t j = 0; j < n; ++j) locks.translation[j] = JointLocalTransform(s.joints[j], rest).translation();
 
   if (options.lock_rule != LockRule::kClipMean || motion == nullptr) return locks;
   const int first = options.skip_first_frame ? 1 : 0;

@@ -68,6 +68,17 @@ double Skeleton::RestHeight() const {
   return hi - lo;
 }
 
+Eigen::VectorXd Skeleton::RestFrame() const {
+  Eigen::VectorXd frame = Eigen::VectorXd::Zero(num_channels);
+  for (const SkeletonJoint& j : joints) {
+    if (j.parent < 0) continue;
+    for (size_t k = 0; k < j.channels.size(); ++k) {
+      if (!IsRotation(j.channels[k])) frame[j.first_channel + static_cast<int>(k)] = j.offset[ChannelAxis(j.channels[k])];
+    }
+  }
+  return frame;
+}
+
 Eigen::Isometry3d JointLocalTransform(const SkeletonJoint& joint, const Eigen::VectorXd& frame) {
   Eigen::Vector3d t = joint.offset;
   for (size_t k = 0; k < joint.channels.size(); ++k) {

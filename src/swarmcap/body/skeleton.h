@@ -66,6 +66,12 @@ struct Skeleton {
   std::optional<Eigen::Vector3d> JointEnd(int joint) const;
   // Height of the rest pose (max - min of joint and end-site Y), metres.
   double RestHeight() const;
+  // The channel values of the rest pose: every rotation 0, every position
+  // channel of a non-root joint equal to that OFFSET component (so the rest
+  // pose keeps the bones of the OFFSETs; the BVH reader sets the OFFSET of a
+  // joint with position channels from those channels), the root's position
+  // channels 0.
+  Eigen::VectorXd RestFrame() const;
 };
 
 struct Motion {

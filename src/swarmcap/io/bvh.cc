@@ -537,6 +537,10 @@ class BvhParser {
     return "generic";
   }
 
+  // A subject height outside this range (metres) means the unit is wrong.
+  static constexpr double kMinHeightM = 0.5;
+  static constexpr double kMaxHeightM = 2.5;
+
   void ChooseUnits(double height_units) {
     ClipInfo& info = clip_.info;
     if (!options_.units.empty()) {
@@ -552,7 +556,7 @@ class BvhParser {
     if (!family_unit.empty()) {
       const double mpu = MetresPerUnit(family_unit);
       const double h = height_units * mpu;
-      if (h >= 0.5 && h <= 3.0) {
+      if (h >= kMinHeightM && h <= kMaxHeightM) {
         info.metres_per_unit = mpu;
         info.units_source =
             fmt::format("guessed: family {}, rest height {:.1f} units -> {} ({:.4g} m/unit), "
@@ -562,9 +566,9 @@ class BvhParser {
       }
     }
     if (!(height_units > 0)) {
-      info.metres_per_unit = 1.0;
-      info.units_source = "guessed: zero rest height -> m (1 m/unit)";
-      return;
+      Fail(1, "units",
+           "the skeleton has zero height, so its length unit cannot be guessed: pass --units "
+           "m|cm|mm|inch|cmu");
     }
     static constexpr const char* kCandidates[] = {"m", "cm", "mm", "inch", "cmu"};
     const char* best = "m";
@@ -576,11 +580,40 @@ class BvhParser {
         best = u;
       }
     }
+    const double h = height_units * MetresPerUnit(best);
+    if (h < kMinHeightM || h > kMaxHeightM) {
+      Fail(1, "units",
+           fmt::format("implausible subject height: {:.4g} units tall, which is {:.2f} m in the "
+                       "nearest unit ({}), outside {}..{} m; pass --units m|cm|mm|inch|cmu if "
+                       "that is right",
+                       height_units, h, best, kMinHeightM, kMaxHeightM));
+    }
     info.metres_per_unit = MetresPerUnit(best);
     info.units_source =
         fmt::format("guessed: rest height {:.1f} units -> {} ({:.4g} m/unit), {:.2f} m",
                     height_units, best, info.metres_per_unit,
                     height_units * info.metres_per_unit);
+  }
+
+  // SOURCES.md's rule for every joint: a position channel replaces that
+  // OFFSET component, for the skeleton too. The OFFSET of a non-root joint
+  // with position channels becomes the channels' mean over the clip (file
+  // units), so the bones (and the height that gives the unit) are the posed
+  // skeleton's, not the OFFSET lines'. The motion is unchanged (the channels
+  // still replace the OFFSET in every frame). The root's OFFSET places no
+  // bone and is left as written.
+  void PoseOffsetsFromPositionChannels() {
+    const int nc = clip_.skeleton.num_channels;
+    for (SkeletonJoint& j : clip_.skeleton.joints) {
+      if (j.parent < 0) continue;
+      for (size_t k = 0; k < j.channels.size(); ++k) {
+        if (IsRotation(j.channels[k])) continue;
+        const int c = j.first_channel + static_cast<int>(k);
+        double sum = 0.0;
+        for (int f = 0; f < num_frames_; ++f) sum += raw_[static_cast<size_t>(f) * nc + c];
+        j.offset[ChannelAxis(j.channels[k])] = sum / num_frames_;
+      }
+    }
   }
 
   // See bvh.h: a cgspeed calibration frame holds whole degrees, mostly 0.
@@ -615,6 +648,7 @@ class BvhParser {
     info.path = file_;
     info.format = "bvh";
     info.family = DetectFamily();
+    PoseOffsetsFromPositionChannels();
     ChooseUnits(s.RestHeight());
     info.first_frame_is_tpose = FirstFrameIsTPose();
 
@@ -692,7 +726,10 @@ JointOut PlanJoint(const SkeletonJoint& joint) {
                      "rotation_order must list every rotation channel of joint " + joint.name);
   // Without rotation channels the local rotation is C I C^-1 = I: nothing to bake.
   const bool identity_axis = joint.axis.isApprox(Eigen::Matrix3d::Identity(), 1e-12);
-  if (!identity_axis && !rot_in_file.empty()) {
+  // A joint without channels (ASF's 0-DOF bones) gets three zero rotation
+  // channels: strict readers (Blender, MotionBuilder) need a CHANNELS line
+  // in every joint.
+  if ((!identity_axis && !rot_in_file.empty()) || joint.channels.empty()) {
     out.bake = true;
     for (size_t k = 0; k < joint.channels.size(); ++k) {
       if (!IsRotation(joint.channels[k])) {
@@ -786,14 +823,18 @@ std::string BvhToString(const MotionClip& clip, int decimals) {
     const int j = open.back();
     const int depth = static_cast<int>(open.size()) - 1;
     open.pop_back();
-    if (s.joints[j].end_site) {
+    // The grammar of strict readers: a joint holds child joints or one End
+    // Site, never both. A joint with children loses its End Site (for ASF
+    // bones it repeats the child's OFFSET); a leaf always gets one.
+    if (children[j].empty()) {
       AppendIndent(&out, depth + 1);
       out += "End Site\n";
       AppendIndent(&out, depth + 1);
       out += "{\n";
       AppendIndent(&out, depth + 2);
       out += "OFFSET";
-      AppendVector(&out, *s.joints[j].end_site, units_per_metre, decimals);
+      AppendVector(&out, s.joints[j].end_site.value_or(Eigen::Vector3d::Zero()), units_per_metre,
+                   decimals);
       out += '\n';
       AppendIndent(&out, depth + 1);
       out += "}\n";
@@ -815,15 +856,14 @@ std::string BvhToString(const MotionClip& clip, int decimals) {
     out += "OFFSET";
     AppendVector(&out, joint.offset, units_per_metre, decimals);
     out += '\n';
-    if (!plan[j].channels.empty()) {
-      AppendIndent(&out, depth + 1);
-      out += fmt::format("CHANNELS {}", plan[j].channels.size());
-      for (Channel c : plan[j].channels) {
-        out += ' ';
-        out += ChannelName(c);
-      }
-      out += '\n';
+    SWARMCAP_CHECK(!plan[j].channels.empty());
+    AppendIndent(&out, depth + 1);
+    out += fmt::format("CHANNELS {}", plan[j].channels.size());
+    for (Channel c : plan[j].channels) {
+      out += ' ';
+      out += ChannelName(c);
     }
+    out += '\n';
     open.push_back(j);
   }
   while (!open.empty()) close_top();

@@ -8,15 +8,23 @@
 // order of the rotation channels), position channels on any joint (each
 // replaces that component of the joint's OFFSET: this one rule also handles
 // files whose root OFFSET repeats the first frame's position, like ACCAD's),
-// several ROOTs, blank lines. Rotations are converted from degrees to
-// radians, positions and offsets are multiplied by metres_per_unit.
+// several ROOTs, blank lines. The position-channel rule holds for the
+// skeleton too: the OFFSET of a non-root joint with position channels is
+// replaced by the channels' mean over the clip, so bones, end points, the
+// rest height and the body model are those of the posed skeleton (game-engine
+// exports carry 6 channels on every joint, with OFFSETs that need not match).
+// Rotations are converted from degrees to radians, positions and offsets are
+// multiplied by metres_per_unit.
 //
 // Units: options.units when set (see MetresPerUnit), else guessed from the
 // detected family ("cmu" -> cmu units of 0.05644 m, "accad" and "cmumrl" ->
-// cm) and checked against the rest height (Skeleton::RestHeight): a family
-// guess that gives an implausible height (outside 0.5..3 m), and every
-// "generic" file, get the unit among m, cm, mm, inch, cmu whose height is
-// nearest to 1.7 m. ClipInfo records the family, the unit and why.
+// cm) and checked against the rest height of the posed skeleton
+// (Skeleton::RestHeight after the rule above): a family guess that gives an
+// implausible height (outside 0.5..2.5 m), and every "generic" file, get the
+// unit among m, cm, mm, inch, cmu whose height is nearest to 1.7 m. When even
+// that height is outside 0.5..2.5 m (or the skeleton is flat), the file is
+// refused (InputError, field 'units', naming --units): pass options.units.
+// ClipInfo records the family, the unit and why.
 //
 // T-pose: for the "cmu" family, info.first_frame_is_tpose is set when frame 0
 // is a calibration pose: all its rotation values are whole degrees, at most a
@@ -44,8 +52,14 @@
 //    order Z Y X) of the joint's whole local rotation C M C^-1. World joint
 //    positions are preserved; the original DOF structure and limits are not
 //    (BVH has no limits), and a re-read joint has 3 rotation channels.
-// A joint's End Site is written after its child joints (ASF bones have one
-// even when they have children); a leaf without one is written without.
+// Every BVH written is valid for strict readers (Blender, MotionBuilder):
+//  - every joint has a CHANNELS line: a joint without channels (ASF's 0-DOF
+//    bones) gets `Zrotation Yrotation Xrotation`, all zero (its local
+//    rotation is the identity);
+//  - an End Site only as the sole child of a leaf: a joint with child joints
+//    is written without its End Site (ASF bones have one even then; it
+//    repeats the child's OFFSET), a leaf without one gets `OFFSET 0 0 0`.
+// World joint positions are preserved.
 #pragma once
 
 #include <string>

@@ -83,7 +83,12 @@ TEST(Bvh, ReadsSimpleSampleHierarchy) {
   EXPECT_TRUE(s.joints[2].end_site->isApprox(Eigen::Vector3d(0, 0.2, 0)));
   EXPECT_FALSE(s.joints[0].end_site.has_value());
   EXPECT_TRUE(s.joints[0].axis.isIdentity());
-  EXPECT_NEAR(s.RestHeight(), 1.8, 1e-12);
+  // LeftUpLeg's Yposition channel replaces its OFFSET y for the skeleton too:
+  // the clip mean (0 + 5 - 2.5) / 3 cm, which lifts the legs: the rest height
+  // is 0.9 m above the root plus 0.9 m - 0.83 cm below it.
+  EXPECT_NEAR(s.joints[3].offset.y(), 2.5 / 3 * kCm, 1e-15);
+  EXPECT_NEAR(s.joints[3].offset.x(), 0.10, 1e-15);
+  EXPECT_NEAR(s.RestHeight(), 0.9 + 0.9 - 2.5 / 3 * kCm, 1e-12);
 }
 
 TEST(Bvh, ReadsSimpleSampleMotionAndGuessesCentimetres) {
@@ -491,7 +496,7 @@ TEST(BvhWrite, BakesAxisAndReordersRotations) {
   EXPECT_LT((*b.skeleton.joints[2].end_site - *a.skeleton.joints[3].end_site).norm(), 1e-7);
 }
 
-TEST(BvhWrite, AxisWithoutRotationChannelsIsNotBaked) {
+TEST(BvhWrite, JointWithoutChannelsGetsZeroRotationChannels) {
   MotionClip a = AsfLikeClip();
   SkeletonJoint hip;
   hip.name = "lhipjoint";
@@ -502,9 +507,19 @@ TEST(BvhWrite, AxisWithoutRotationChannelsIsNotBaked) {
   MotionClip b = ParseBvh(BvhToString(a), "hip.bvh", MotionReadOptions{"cmu", "", 120});
   const int j = b.skeleton.FindJoint("lhipjoint");
   ASSERT_GE(j, 0);
-  EXPECT_TRUE(b.skeleton.joints[j].channels.empty());
-  // ltibia (1 channel, axis) became 3; nothing was added for the hip.
-  EXPECT_EQ(b.skeleton.num_channels, a.skeleton.num_channels + 2);
+  // A joint without channels gets three zero rotation channels (strict
+  // readers need a CHANNELS line); ltibia (1 channel, axis) became 3.
+  using C = Channel;
+  EXPECT_EQ(b.skeleton.joints[j].channels,
+            (std::vector<C>{C::kZrotation, C::kYrotation, C::kXrotation}));
+  EXPECT_EQ(b.skeleton.num_channels, a.skeleton.num_channels + 2 + 3);
+  const int first = b.skeleton.joints[j].first_channel;
+  EXPECT_EQ(b.motion.values.middleCols(first, 3).cwiseAbs().maxCoeff(), 0.0);
+  for (int f = 0; f < a.motion.num_frames(); f += 7) {
+    auto pa = PositionsByName(a, f);
+    auto pb = PositionsByName(b, f);
+    for (const auto& [name, p] : pa) EXPECT_LT((p - pb.at(name)).norm(), 1e-6) << name;
+  }
 }
 
 TEST(BvhWrite, BakingIsNeededForAxis) {

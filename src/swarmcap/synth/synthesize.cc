@@ -71,10 +71,14 @@ Eigen::VectorXd CalibrationFrame(const Skeleton& skeleton, const Motion& motion,
   for (size_t ji = 0; ji < skeleton.joints.size(); ++ji) {
     const SkeletonJoint& j = skeleton.joints[ji];
     if (j.parent < 0) continue;  // the root stays at zero
-    if (std::find(moved_joints.begin(), moved_joints.end(), static_cast<int>(ji)) != moved_joints.end()) continue;
+    // A position channel (on any non-root joint, moved by the model or not)
+    // is part of the bone: it keeps its clip mean, never 0.
+    const bool moved =
+        std::find(moved_joints.begin(), moved_joints.end(), static_cast<int>(ji)) != moved_joints.end();
     int num_rot = 0;
     for (size_t k = 0; k < j.channels.size(); ++k) {
       const int c = j.first_channel + static_cast<int>(k);
+      if (moved && IsRotation(j.channels[k])) continue;
       if (IsRotation(j.channels[k])) {
         ++num_rot;
         double s = 0, co = 0;
@@ -87,7 +91,7 @@ Eigen::VectorXd CalibrationFrame(const Skeleton& skeleton, const Motion& motion,
         frame[c] = motion.values.col(c).mean();
       }
     }
-    if (num_rot != 3 || j.rotation_order.size() != 3) continue;
+    if (moved || num_rot != 3 || j.rotation_order.size() != 3) continue;
     int order[3];
     for (int k = 0; k < 3; ++k) order[k] = ChannelAxis(j.channels[j.rotation_order[k]]);
     if (order[0] == order[1] || order[1] == order[2] || order[0] == order[2]) continue;

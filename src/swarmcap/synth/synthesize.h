@@ -69,8 +69,10 @@ void ParseFrameRange(const std::string& text, int* begin, int* end);
 
 // The subject's calibration pose: every joint the body model does not move
 // at the clip's mean local rotation (chordal mean; joints with fewer than
-// three rotation channels: the circular mean of each angle), the moved
-// joints and the root at zero. This is the single frame of subject.bvh.
+// three rotation channels: the circular mean of each angle), the rotations
+// of the moved joints and the root at zero, and every position channel of a
+// non-root joint at its clip mean (it is the bone, SOURCES.md's rule). This
+// is the single frame of subject.bvh.
 Eigen::VectorXd CalibrationFrame(const Skeleton& skeleton, const Motion& motion,
                                  const std::vector<int>& moved_joints);
 
