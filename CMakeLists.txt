@@ -16,6 +16,10 @@ option(SWARMCAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(SWARMCAP_WERROR "Treat warnings as errors" OFF)
 option(SWARMCAP_WITH_OPENCV "Build the viz module and `swarmcap render` (needs OpenCV)" OFF)
 option(SWARMCAP_WITH_PAGMO "Build the pagmo2 peers pagmo-pso and pagmo-cmaes (needs libpagmo-dev)" OFF)
+option(SWARMCAP_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; scripts/fuzz.sh)" OFF)
+if(SWARMCAP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SWARMCAP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -36,6 +40,11 @@ if(SWARMCAP_WITH_PAGMO)
 endif()
 
 include(cmake/SwarmcapHelpers.cmake)
+if(SWARMCAP_FUZZ)
+  target_compile_options(swarmcap_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(swarmcap_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 if(SWARMCAP_BUILD_TESTS)
   enable_testing()
@@ -47,6 +56,9 @@ add_subdirectory(src/swarmcap)
 
 if(SWARMCAP_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(SWARMCAP_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(SWARMCAP_BUILD_BENCH)
   find_package(benchmark REQUIRED)

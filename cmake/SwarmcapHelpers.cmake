@@ -2,7 +2,11 @@
 # a module links only the modules below it (listed in DEPS).
 
 # -Wno-restrict: GCC 12 reports false positives inside libstdc++ string code (GCC bug 105329).
-set(SWARMCAP_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-restrict)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(SWARMCAP_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor -Wno-restrict)
+else()  # clang (the fuzz build) has neither -Wshadow=local nor -Wno-restrict
+  set(SWARMCAP_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wnon-virtual-dtor)
+endif()
 if(SWARMCAP_WERROR)
   list(APPEND SWARMCAP_WARNING_FLAGS -Werror)
 endif()

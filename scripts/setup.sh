@@ -12,6 +12,8 @@ PACKAGES=(
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
 # Optional: pagmo2 for the outside optimizer peers pagmo-pso, pagmo-cmaes (-DSWARMCAP_WITH_PAGMO=ON).
 if [ "${SWARMCAP_WITH_PAGMO:-0}" = "1" ]; then PACKAGES+=(libpagmo-dev); fi
+# Optional: clang + libFuzzer (+ clang's OpenMP) for the fuzz harnesses (scripts/fuzz.sh).
+if [ "${SWARMCAP_WITH_FUZZ:-0}" = "1" ]; then PACKAGES+=(clang libclang-rt-14-dev libomp-14-dev); fi
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

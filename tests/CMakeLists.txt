@@ -8,3 +8,26 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   add_dependencies(cli_test swarmcap)
   gtest_discover_tests(cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
+
+# Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
+if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
+  add_executable(bvh_export_test bvh_export_test.cc)
+  target_link_libraries(bvh_export_test PRIVATE swarmcap_synth swarmcap_io GTest::gtest GTest::gtest_main
+                                                nlohmann_json::nlohmann_json swarmcap_options)
+  target_compile_definitions(bvh_export_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                     SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
+  target_include_directories(bvh_export_test PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(bvh_export_test swarmcap)
+  gtest_discover_tests(bvh_export_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endif()
+
+# Inputs the fuzzers found (tests/data/fuzz/<reader>/), replayed through
+# the readers with the normal compiler (fuzz/fuzz_targets.h).
+if(SWARMCAP_BUILD_TESTS)
+  add_executable(fuzz_regression_test fuzz_regression_test.cc)
+  target_link_libraries(fuzz_regression_test PRIVATE swarmcap_io swarmcap_camera GTest::gtest GTest::gtest_main
+                                                     swarmcap_options)
+  target_compile_definitions(fuzz_regression_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(fuzz_regression_test PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(fuzz_regression_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endif()

@@ -197,4 +197,58 @@ TEST(Cli, DemoRunsEndToEnd) {
   fs::remove_all(out);
 }
 
+TEST(Cli, InfoOnCalibrationsChecksUnitsAndFolders) {
+  // A millimetre TOML is recognised by its scale; --calibration-units m keeps metres with a warning.
+  const std::string dir = Tmp("calib_mm");
+  fs::create_directories(dir);
+  std::string toml;
+  {
+    std::FILE* f = std::fopen(swarmcap::testing::TestData("calib/Calib_pose2sim.toml").c_str(), "rb");
+    ASSERT_TRUE(f);
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) toml.append(buf, n);
+    std::fclose(f);
+  }
+  // Every translation x1000 (their numbers have no exponent).
+  std::string mm;
+  size_t at = 0;
+  for (size_t p; (p = toml.find("translation = [", at)) != std::string::npos;) {
+    const size_t end = toml.find(']', p);
+    mm += toml.substr(at, p - at) + "translation = [";
+    std::string nums = toml.substr(p + 15, end - p - 15);
+    for (size_t q = 0, k = 0; k < 3; ++k) {
+      const size_t comma = nums.find(',', q);
+      const double v = std::stod(nums.substr(q, comma - q)) * 1000.0;
+      mm += std::to_string(v) + (k < 2 ? ", " : "");
+      q = comma + 1;
+    }
+    mm += "]";
+    at = end + 1;
+  }
+  mm += toml.substr(at);
+  std::FILE* f = std::fopen((dir + "/calib.toml").c_str(), "wb");
+  std::fwrite(mm.data(), 1, mm.size(), f);
+  std::fclose(f);
+  Result r = RunCli("info --json " + dir + "/calib.toml", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["units"]["metres_per_unit"].get<double>(), 0.001);
+  EXPECT_LT(j["scale_m"].get<double>(), 10.0);
+  r = RunCli("info " + dir + "/calib.toml --calibration-units m");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("warning"), std::string::npos) << r.out;
+  EXPECT_EQ(RunCli("info " + dir + "/calib.toml --calibration-units feet").code, 2);
+  // Several calibrations in a folder: exit 3, every one named.
+  r = RunCli("info " + swarmcap::testing::TestData("calib"));
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("Calib_pose2sim.toml"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cameras.json"), std::string::npos) << r.out;
+  // EasyMocap by explicit names.
+  r = RunCli("info --intri " + swarmcap::testing::TestData("calib/intri.yml") + " --extri " +
+             swarmcap::testing::TestData("calib/extri.yml"));
+  EXPECT_EQ(r.code, 0) << r.out;
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -1,5 +1,6 @@
 #include "swarmcap/camera/calibration_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "swarmcap/camera/calibration_check.h"
 #include "swarmcap/camera/calibration_internal.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
@@ -260,17 +262,31 @@ bool EndsWith(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
 }
 
-// The partner of intri.yml / extri.yml: the same extension first, then the
-// other one.
-std::string Partner(const fs::path& file, const std::string& stem) {
+// EasyMocap's pair: a YAML name holding "intri" or "extri" (any case).
+// Returns the position of the word in the lower-cased name, or npos.
+size_t PairWord(const std::string& lower_name, const char* word) { return lower_name.find(word); }
+
+// The partner of an intri / extri file: the same name with the word swapped,
+// the same extension first, then the other one.
+std::string Partner(const fs::path& file, const char* from, const char* to) {
   const fs::path dir = file.parent_path();
+  const std::string name = file.filename().string();
   const std::string ext = file.extension().string();
+  std::string stem = file.stem().string();
+  const size_t at = PairWord(ToLower(stem), from);
+  SWARMCAP_CHECK(at != std::string::npos);
+  // Keep the case of the original word's first letter ("Intri" -> "Extri").
+  std::string swapped = to;
+  if (stem[at] >= 'A' && stem[at] <= 'Z') swapped[0] = static_cast<char>(swapped[0] - 'a' + 'A');
+  stem.replace(at, 5, swapped);
   for (const std::string& e : {ext, std::string(".yml"), std::string(".yaml")}) {
     const fs::path p = dir / (stem + e);
     if (fs::exists(p)) return p.string();
   }
   return (dir / (stem + ext)).string();
 }
+
+bool IsYamlName(const std::string& lower) { return EndsWith(lower, ".yml") || EndsWith(lower, ".yaml"); }
 
 std::string FirstNonBlank(const std::string& text) {
   size_t p = 0;
@@ -303,13 +319,18 @@ Rig ReadFile(const std::string& path, CalibrationFormat* format) {
     return ReadQualisysQca(path);
   }
   const std::string stem = ToLower(p.stem().string());
-  if (EndsWith(name, ".yml") || EndsWith(name, ".yaml")) {
+  if (IsYamlName(name)) {
     set(CalibrationFormat::kEasyMocapYaml);
-    if (stem == "intri") return ReadEasyMocapCalibration(path, Partner(p, "extri"));
-    if (stem == "extri") return ReadEasyMocapCalibration(Partner(p, "intri"), path);
+    if (PairWord(stem, "intri") != std::string::npos) {
+      return ReadEasyMocapCalibration(path, Partner(p, "intri", "extri"));
+    }
+    if (PairWord(stem, "extri") != std::string::npos) {
+      return ReadEasyMocapCalibration(Partner(p, "extri", "intri"), path);
+    }
     throw InputError(path, 0, "",
-                     "an OpenCV YAML calibration must be the pair intri.yml + extri.yml "
-                     "(name the files so, or pass their folder)");
+                     "an OpenCV YAML calibration is EasyMocap's pair of files whose names hold "
+                     "'intri' and 'extri' (intri.yml + extri.yml, foo_intri.yml + foo_extri.yml); "
+                     "or name both with --intri and --extri");
   }
   // Unknown name: look at the content.
   const std::string text = ReadFileToString(path);
@@ -331,6 +352,39 @@ Rig ReadFile(const std::string& path, CalibrationFormat* format) {
                    "a Pose2Sim .toml or a Qualisys .qca.txt");
 }
 
+
+// Every calibration in a folder: cameras.json, intri/extri pairs (by the
+// intri file), *.toml, *.qca(.txt).
+std::vector<std::string> Candidates(const fs::path& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    const std::string name = ToLower(entry.path().filename().string());
+    const std::string stem = ToLower(entry.path().stem().string());
+    if (name == "cameras.json" || EndsWith(name, ".toml") || EndsWith(name, ".qca") ||
+        EndsWith(name, ".qca.txt")) {
+      out.push_back(entry.path().string());
+    } else if (IsYamlName(name) && PairWord(stem, "intri") != std::string::npos) {
+      out.push_back(entry.path().string());
+    } else if (IsYamlName(name) && PairWord(stem, "extri") != std::string::npos &&
+               !fs::exists(Partner(entry.path(), "extri", "intri"))) {
+      out.push_back(entry.path().string());  // a lone extri: reading it names the missing intri
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string CandidateName(const std::string& path) {
+  const fs::path p(path);
+  const std::string stem = ToLower(p.stem().string());
+  if (IsYamlName(ToLower(p.filename().string())) && PairWord(stem, "intri") != std::string::npos) {
+    return p.filename().string() + " + " + fs::path(Partner(p, "intri", "extri")).filename().string();
+  }
+  return p.filename().string();
+}
+
 }  // namespace
 
 Rig ReadCalibration(const std::string& path, CalibrationFormat* format) {
@@ -339,33 +393,92 @@ Rig ReadCalibration(const std::string& path, CalibrationFormat* format) {
     if (!fs::exists(path, ec)) throw InputError(path, 0, "", "no such file or folder");
     return ReadFile(path, format);
   }
-  const fs::path dir(path);
-  if (fs::exists(dir / "cameras.json")) return ReadFile((dir / "cameras.json").string(), format);
-  for (const char* ext : {".yml", ".yaml"}) {
-    if (fs::exists(dir / (std::string("intri") + ext)) ||
-        fs::exists(dir / (std::string("extri") + ext))) {
-      return ReadFile((dir / (std::string("intri") + ext)).string(), format);
-    }
-  }
-  std::vector<std::string> toml, qca;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    if (!entry.is_regular_file()) continue;
-    const std::string name = ToLower(entry.path().filename().string());
-    if (EndsWith(name, ".toml")) toml.push_back(entry.path().string());
-    if (EndsWith(name, ".qca") || EndsWith(name, ".qca.txt")) qca.push_back(entry.path().string());
-  }
-  for (const auto* list : {&toml, &qca}) {
-    if (list->size() == 1) return ReadFile(list->front(), format);
-    if (list->size() > 1) {
-      throw InputError(path, 0, "",
-                       fmt::format("{} candidate calibration files ({}, {}, ...): name one", list->size(),
-                                   fs::path((*list)[0]).filename().string(),
-                                   fs::path((*list)[1]).filename().string()));
-    }
+  const std::vector<std::string> found = Candidates(fs::path(path));
+  if (found.size() == 1) return ReadFile(found.front(), format);
+  if (found.size() > 1) {
+    std::string list;
+    for (const std::string& f : found) list += (list.empty() ? "" : ", ") + CandidateName(f);
+    throw InputError(path, 0, "",
+                     fmt::format("{} candidate calibrations in this folder ({}): name the one to read",
+                                 found.size(), list));
   }
   throw InputError(path, 0, "",
-                   "no calibration in this folder: expected cameras.json, intri.yml + extri.yml, "
-                   "one *.toml or one *.qca.txt");
+                   "no calibration in this folder: expected cameras.json, intri.yml + extri.yml "
+                   "(or foo_intri.yml + foo_extri.yml), one *.toml or one *.qca.txt");
+}
+
+bool CalibrationReadOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (!units.empty() && units != "m" && units != "mm") {
+    return fail("--calibration-units must be m or mm, got '" + units + "'");
+  }
+  if (intri_path.empty() != extri_path.empty()) return fail("--intri and --extri go together: give both");
+  if (error) error->clear();
+  return true;
+}
+
+Rig ReadCalibrationChecked(const std::string& path, const CalibrationReadOptions& options,
+                           CalibrationReport* report_out) {
+  if (std::string why; !options.IsValid(&why)) throw UsageError(why);
+  CalibrationReport report;
+  Rig rig;
+  if (!options.intri_path.empty()) {
+    report.format = CalibrationFormat::kEasyMocapYaml;
+    report.file = options.intri_path;
+    rig = ReadEasyMocapCalibration(options.intri_path, options.extri_path);
+  } else {
+    report.file = path;
+    rig = ReadCalibration(path, &report.format);
+  }
+  // The unit the reader assumed, in metres: QCA is read from millimetres.
+  const bool fixed_unit =
+      report.format == CalibrationFormat::kSwarmcapJson || report.format == CalibrationFormat::kQualisysQca;
+  const double as_read_m_per_file_unit = report.format == CalibrationFormat::kQualisysQca ? 1e-3 : 1.0;
+  const RigScale scale = MeasureRigScale(rig);
+  const double scale_as_read = scale.Scale();  // metres if the format's unit is right
+  const double file_scale = scale_as_read / as_read_m_per_file_unit;
+  double factor = 1.0;  // applied to what was read
+  if (!options.units.empty()) {
+    report.metres_per_unit = options.units == "mm" ? 1e-3 : 1.0;
+    factor = report.metres_per_unit / as_read_m_per_file_unit;
+    report.units_source = "flag: --calibration-units " + options.units;
+  } else if (fixed_unit || scale.num_cameras < 2) {
+    report.metres_per_unit = as_read_m_per_file_unit;
+    report.units_source = fixed_unit ? "format" : "format (one camera: scale not checked)";
+  } else if (PlausibleSceneScaleM(file_scale)) {
+    report.metres_per_unit = 1.0;
+    report.units_source = fmt::format("guessed: m (cameras {:.2f} m from the volume)", file_scale);
+  } else if (PlausibleSceneScaleM(file_scale * 1e-3)) {
+    report.metres_per_unit = 1e-3;
+    factor = 1e-3;
+    report.units_source = fmt::format(
+        "guessed: mm (read as metres the cameras would be {:.0f} m from the volume; "
+        "--calibration-units m keeps metres)",
+        file_scale);
+  } else {
+    throw InputError(report.file, 0, "units",
+                     fmt::format("the cameras are {:.4g} file units from the capture volume, which is "
+                                 "implausible in metres ({:.4g} m) and in millimetres ({:.4g} m): pass "
+                                 "--calibration-units m|mm",
+                                 file_scale, file_scale, file_scale * 1e-3));
+  }
+  if (factor != 1.0) ScaleRig(&rig, factor);
+  const RigScale final_scale = MeasureRigScale(rig);
+  report.scale_m = final_scale.Scale();
+  report.has_volume = final_scale.has_volume;
+  report.volume_center_m = final_scale.volume_center;
+  if (final_scale.num_cameras >= 2 && !PlausibleSceneScaleM(report.scale_m)) {
+    report.warnings.push_back(fmt::format(
+        "implausible scene scale: the cameras are {:.4g} m from the {} ({}); check the units "
+        "(--calibration-units m|mm)",
+        report.scale_m, final_scale.has_volume ? "capture volume" : "other cameras", report.units_source));
+  }
+  for (std::string& w : VolumeVisibilityWarnings(rig, final_scale)) report.warnings.push_back(std::move(w));
+  if (report_out) *report_out = std::move(report);
+  return rig;
 }
 
 }  // namespace swarmcap

@@ -59,6 +59,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -70,14 +71,52 @@ enum class CalibrationFormat { kSwarmcapJson, kEasyMocapYaml, kPose2SimToml, kQu
 const char* CalibrationFormatName(CalibrationFormat format);
 
 // Reads any of the formats above. `path` may be:
-//  - a file: *.json (a), intri.yml / extri.yml (or .yaml; b, with the
-//    partner file beside it), *.toml (c), *.qca, *.qca.txt, *.xml (d), or any
-//    other name whose content starts like one of them ('{', '%YAML', '[' or
-//    a TOML key, '<');
-//  - a folder holding cameras.json, or intri.yml + extri.yml, or exactly
-//    one *.toml, or exactly one *.qca(.txt), tried in that order.
-// `format` (optional) receives the format that was read.
+//  - a file: *.json (a), an EasyMocap YAML whose name contains "intri" or
+//    "extri" (b: intri.yml, foo_intri.yaml, ...; the partner is the same
+//    name with intri <-> extri, beside it), *.toml (c), *.qca, *.qca.txt,
+//    *.xml (d), or any other name whose content starts like one of them
+//    ('{', '[' or a TOML key, '<');
+//  - a folder holding exactly one calibration: cameras.json, an intri/extri
+//    pair, one *.toml or one *.qca(.txt). Several candidates are an error
+//    that lists them (name the file instead).
+// `format` (optional) receives the format that was read. No unit or scale
+// check; ReadCalibrationChecked below adds them.
 Rig ReadCalibration(const std::string& path, CalibrationFormat* format = nullptr);
+
+struct CalibrationReadOptions {
+  // Unit of the camera positions / translations in the file: "" = the
+  // format's own (metres for a, b, c; millimetres for d), where a TOML or
+  // YAML (b, c: anipose and EasyMocap write the unit of the calibration
+  // board, often mm) whose scene is implausible in metres but plausible in
+  // millimetres is read as millimetres, and one plausible in neither is
+  // refused (InputError, field 'units', naming --calibration-units).
+  // "m" or "mm" forces the unit (the command line's --calibration-units).
+  std::string units;
+  // The EasyMocap pair by explicit names (both or neither; --intri/--extri);
+  // then the path given to ReadCalibrationChecked may be empty.
+  std::string intri_path, extri_path;
+  bool IsValid(std::string* error) const;
+};
+
+struct CalibrationReport {
+  CalibrationFormat format = CalibrationFormat::kSwarmcapJson;
+  std::string file;          // what was read (the intri file for a pair)
+  double metres_per_unit = 1.0;
+  std::string units_source;  // "format", "flag", "guessed: ..."
+  double scale_m = 0.0;      // median camera-to-volume (or camera-to-camera) distance, metres
+  bool has_volume = false;   // the optical axes meet (see calibration_check.h)
+  Eigen::Vector3d volume_center_m = Eigen::Vector3d::Zero();
+  // Suspicious but readable: an implausible scale in a format whose unit is
+  // fixed, cameras that cannot see the volume.
+  std::vector<std::string> warnings;
+};
+
+// ReadCalibration with options.units applied and the scene checked
+// (calibration_check.h): the scale decides the unit as documented above,
+// and every camera that cannot see the capture volume gets a warning.
+// Throws UsageError for invalid options.
+Rig ReadCalibrationChecked(const std::string& path, const CalibrationReadOptions& options,
+                           CalibrationReport* report = nullptr);
 
 // Format a. `file` is only used in error messages.
 Rig ReadCamerasJson(const std::string& path);

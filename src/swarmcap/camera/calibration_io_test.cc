@@ -212,9 +212,9 @@ TEST(CalibrationIo, GeneratorsMatchTheCheckedInSamples) {
 TEST(CalibrationIo, FoldersAreRecognised) {
   const Rig json = ReadCalibration(TestData("calib/cameras.json"));
   CalibrationFormat format;
-  // tests/data/calib holds cameras.json, which wins.
-  ExpectSameCameras(ReadCalibration(TestData("calib"), &format), json, 0.0);
-  EXPECT_EQ(format, CalibrationFormat::kSwarmcapJson);
+  // tests/data/calib holds several calibrations: an error that lists them
+  // (calibration_check_test.cc); a folder with one is read.
+  EXPECT_THROW(ReadCalibration(TestData("calib"), &format), InputError);
   ExpectSameCameras(ReadCalibration(TestData("calib/easymocap_flow"), &format), json, 1e-12);
   EXPECT_EQ(format, CalibrationFormat::kEasyMocapYaml);
 }

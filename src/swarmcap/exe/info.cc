@@ -25,6 +25,7 @@ struct InfoArgs {
   std::string skeleton;
   std::string units;
   std::string mapping;
+  CalibrationReadOptions calibration;  // --calibration-units, --intri, --extri
   bool json = false;
 };
 
@@ -118,13 +119,18 @@ void PrintMotionText(const nlohmann::ordered_json& j) {
   }
 }
 
-nlohmann::ordered_json CalibrationInfo(const std::string& path) {
-  CalibrationFormat format;
-  const Rig rig = ReadCalibration(path, &format);
+nlohmann::ordered_json CalibrationInfo(const std::string& path, const CalibrationReadOptions& options) {
+  CalibrationReport report;
+  const Rig rig = ReadCalibrationChecked(path, options, &report);
+  for (const std::string& w : report.warnings) fmt::print(stderr, "warning: {}: {}\n", report.file, w);
   nlohmann::ordered_json j;
   j["kind"] = "calibration";
-  j["file"] = path;
-  j["format"] = CalibrationFormatName(format);
+  j["file"] = report.file;
+  j["format"] = CalibrationFormatName(report.format);
+  j["units"] = {{"metres_per_unit", report.metres_per_unit}, {"source", report.units_source}};
+  j["scale_m"] = report.scale_m;
+  j["volume_center_m"] = report.has_volume ? Vec(report.volume_center_m) : nlohmann::ordered_json();
+  j["warnings"] = report.warnings;
   nlohmann::ordered_json cams = nlohmann::ordered_json::array();
   for (const Camera& c : rig.cameras) {
     cams.push_back({{"name", c.name},
@@ -142,8 +148,9 @@ nlohmann::ordered_json CalibrationInfo(const std::string& path) {
 }
 
 void PrintCalibrationText(const nlohmann::ordered_json& j) {
-  fmt::print("{}: calibration ({}), {} cameras\n", j["file"].get<std::string>(), j["format"].get<std::string>(),
-             j["cameras"].size());
+  fmt::print("{}: calibration ({}), {} cameras, units {}, cameras {:.2f} m from the volume\n",
+             j["file"].get<std::string>(), j["format"].get<std::string>(), j["cameras"].size(),
+             j["units"]["source"].get<std::string>(), j["scale_m"].get<double>());
   for (const auto& c : j["cameras"]) {
     fmt::print("  {:<10} {}x{}  f {:.1f},{:.1f} px  c {:.1f},{:.1f}  centre {:.3f} {:.3f} {:.3f} m\n",
                c["name"].get<std::string>(), c["width"].get<int>(), c["height"].get<int>(),
@@ -154,7 +161,7 @@ void PrintCalibrationText(const nlohmann::ordered_json& j) {
 
 void RunInfo(const InfoArgs& a) {
   nlohmann::ordered_json j;
-  const bool motion = a.file.empty() || IsMotionFile(a.file);
+  const bool motion = a.calibration.intri_path.empty() && (a.file.empty() || IsMotionFile(a.file));
   if (motion) {
     MotionClip clip;
     if (a.file.empty()) {
@@ -170,8 +177,10 @@ void RunInfo(const InfoArgs& a) {
     j = MotionInfo(clip, a.mapping);
     if (!a.json) PrintMotionText(j);
   } else {
-    if (!std::filesystem::exists(a.file)) throw InputError(a.file, 0, "", "no such file or folder");
-    j = CalibrationInfo(a.file);
+    if (a.calibration.intri_path.empty() && !std::filesystem::exists(a.file)) {
+      throw InputError(a.file, 0, "", "no such file or folder");
+    }
+    j = CalibrationInfo(a.file, a.calibration);
     if (!a.json) PrintCalibrationText(j);
   }
   if (a.json) std::printf("%s\n", j.dump(2).c_str());
@@ -188,6 +197,11 @@ void AddInfoCommand(CLI::App& app) {
   cmd->add_option("--skeleton", args->skeleton, "the subject's ASF skeleton (needed for an AMC file)");
   cmd->add_option("--units", args->units, "BVH length unit: m|cm|mm|inch|cmu (default: guessed and reported)");
   cmd->add_option("--mapping", args->mapping, "joint-mapping JSON file (model joint -> source joint)");
+  cmd->add_option("--calibration-units", args->calibration.units,
+                  "unit of a calibration's camera positions: m|mm (default: the format's, a TOML/YAML "
+                  "in mm recognised by its scale)");
+  cmd->add_option("--intri", args->calibration.intri_path, "EasyMocap intrinsics YAML (with --extri)");
+  cmd->add_option("--extri", args->calibration.extri_path, "EasyMocap extrinsics YAML (with --intri)");
   cmd->add_flag("--json", args->json, "print JSON (keys documented in README)");
   cmd->callback([args] { RunInfo(*args); });
 }
