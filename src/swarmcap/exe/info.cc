@@ -31,6 +31,7 @@ struct InfoArgs {
   std::string units;
   std::string mapping;
   std::string markerset;
+  CalibrationReadOptions calibration;  // --calibration-units, --intri, --extri
   bool json = false;
 };
 
@@ -295,13 +296,18 @@ void PrintMotionText(const nlohmann::ordered_json& j) {
   }
 }
 
-nlohmann::ordered_json CalibrationInfo(const std::string& path) {
-  CalibrationFormat format;
-  const Rig rig = ReadCalibration(path, &format);
+nlohmann::ordered_json CalibrationInfo(const std::string& path, const CalibrationReadOptions& options) {
+  CalibrationReport report;
+  const Rig rig = ReadCalibrationChecked(path, options, &report);
+  for (const std::string& w : report.warnings) fmt::print(stderr, "warning: {}: {}\n", report.file, w);
   nlohmann::ordered_json j;
   j["kind"] = "calibration";
-  j["file"] = path;
-  j["format"] = CalibrationFormatName(format);
+  j["file"] = report.file;
+  j["format"] = CalibrationFormatName(report.format);
+  j["units"] = {{"metres_per_unit", report.metres_per_unit}, {"source", report.units_source}};
+  j["scale_m"] = report.scale_m;
+  j["volume_center_m"] = report.has_volume ? Vec(report.volume_center_m) : nlohmann::ordered_json();
+  j["warnings"] = report.warnings;
   nlohmann::ordered_json cams = nlohmann::ordered_json::array();
   for (const Camera& c : rig.cameras) {
     cams.push_back({{"name", c.name},
@@ -319,8 +325,9 @@ nlohmann::ordered_json CalibrationInfo(const std::string& path) {
 }
 
 void PrintCalibrationText(const nlohmann::ordered_json& j) {
-  fmt::print("{}: calibration ({}), {} cameras\n", j["file"].get<std::string>(), j["format"].get<std::string>(),
-             j["cameras"].size());
+  fmt::print("{}: calibration ({}), {} cameras, units {}, cameras {:.2f} m from the volume\n",
+             j["file"].get<std::string>(), j["format"].get<std::string>(), j["cameras"].size(),
+             j["units"]["source"].get<std::string>(), j["scale_m"].get<double>());
   for (const auto& c : j["cameras"]) {
     fmt::print("  {:<10} {}x{}  f {:.1f},{:.1f} px  c {:.1f},{:.1f}  centre {:.3f} {:.3f} {:.3f} m\n",
                c["name"].get<std::string>(), c["width"].get<int>(), c["height"].get<int>(),
@@ -331,7 +338,7 @@ void PrintCalibrationText(const nlohmann::ordered_json& j) {
 
 void RunInfo(const InfoArgs& a) {
   nlohmann::ordered_json j;
-  const bool motion = a.file.empty() || IsMotionFile(a.file);
+  const bool motion = a.calibration.intri_path.empty() && (a.file.empty() || IsMotionFile(a.file));
   if (!a.markerset.empty() && !a.file.empty() && !HasExtension(a.file, ".c3d")) {
     throw UsageError("--markerset goes with a .c3d file (or with no file: it prints the set)");
   }
@@ -372,8 +379,10 @@ void RunInfo(const InfoArgs& a) {
     if (!a.json) PrintMotionText(j);
   } else {
     std::error_code ec;
-    if (!std::filesystem::exists(a.file, ec)) throw InputError(a.file, 0, "", "no such file or folder");
-    j = CalibrationInfo(a.file);
+    if (a.calibration.intri_path.empty() && !std::filesystem::exists(a.file, ec)) {
+      throw InputError(a.file, 0, "", "no such file or folder");
+    }
+    j = CalibrationInfo(a.file, a.calibration);
     if (!a.json) PrintCalibrationText(j);
   }
   if (a.json) std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
@@ -394,6 +403,11 @@ void AddInfoCommand(CLI::App& app) {
   cmd->add_option("--markerset", args->markerset,
                   "with a .c3d: which of its markers a marker set has (virtual19, plug-in-gait, cmu41, squat53, "
                   "a marker-set .json or a .vsk); without FILE: print the set");
+  cmd->add_option("--calibration-units", args->calibration.units,
+                  "unit of a calibration's camera positions: m|mm (default: the format's, a TOML/YAML "
+                  "in mm recognised by its scale)");
+  cmd->add_option("--intri", args->calibration.intri_path, "EasyMocap intrinsics YAML (with --extri)");
+  cmd->add_option("--extri", args->calibration.extri_path, "EasyMocap extrinsics YAML (with --intri)");
   cmd->add_flag("--json", args->json, "print JSON (keys documented in README)");
   cmd->callback([args] { RunInfo(*args); });
 }
