@@ -75,7 +75,7 @@ std::string CsvNumber(double v) {
 
 bool EvalOptions::IsValid(std::string* error) const {
   if (!(threshold_mm > 0 && threshold_mm <= 1e6)) {
-    if (error) *error = fmt::format("--threshold-mm must be in (0, 1e6], got {}", threshold_mm);
+    if (error) *error = fmt::format("threshold_mm (--threshold-mm) must be in (0, 1e6], got {}", threshold_mm);
     return false;
   }
   return true;
