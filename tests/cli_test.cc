@@ -479,6 +479,10 @@ TEST(CliMessages, EchoedInputIsCutAndEscaped) {
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_TRUE(PrintableAscii(r.out)) << r.out;
   EXPECT_TRUE(Has(r, "\\x1b")) << r.out;
+  // An argument with an escape sequence: CLI11's message is escaped too.
+  r = RunCli("synth --motion builtin:walk --out " + Tmp("esc") + " --fps \"$(printf 'x\\033[2J')\"");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_TRUE(PrintableAscii(r.out)) << r.out;
   // A 10 MB line: refused by the line limit, echoed in a few hundred bytes.
   Put(take + "/detections.csv", "frame,view,u,v\n" + std::string(10 << 20, '1') + "\n");
   r = RunCli("fit --take " + take + " --out " + Tmp("binary_fit"));

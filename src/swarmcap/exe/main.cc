@@ -42,10 +42,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // CLI11's message echoes the argument as typed: escaped and bounded here.
+    std::fprintf(stderr, "%s\nRun with --help for more information.\n",
+                 swarmcap::EscapeForTerminal(e.what(), 2000).c_str());
     return kExitUsage;
   } catch (const swarmcap::UsageError& e) {
-    std::fprintf(stderr, "swarmcap: usage error: %s\n", e.what());
+    std::fprintf(stderr, "swarmcap: usage error: %s\n", swarmcap::EscapeForTerminal(e.what(), 2000).c_str());
     return kExitUsage;
   } catch (const swarmcap::InputError& e) {
     std::fprintf(stderr, "swarmcap: bad input: %s\n", e.what());
