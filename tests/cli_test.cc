@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -87,6 +88,7 @@ const std::string& ShortTake() {
     const std::string t = Tmp("short_take");
     const Result r = RunCli("synth --motion builtin:walk --duration-s 0.2 --seed 2 --out " + t);
     EXPECT_EQ(r.code, 0) << r.out;
+    std::atexit([] { fs::remove_all(Tmp("short_take")); });  // each test runs in its own process
     return t;
   }();
   return take;
