@@ -16,6 +16,12 @@ option(SWARMCAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(SWARMCAP_WERROR "Treat warnings as errors" OFF)
 option(SWARMCAP_WITH_OPENCV "Build the viz module and `swarmcap render` (needs OpenCV)" OFF)
 option(SWARMCAP_WITH_PAGMO "Build the pagmo2 peers pagmo-pso and pagmo-cmaes (needs libpagmo-dev)" OFF)
+# `swarmcap view` embeds three.js from viewer/node_modules (`npm ci` in viewer/): on by default when it is there.
+set(_swarmcap_viewer_default OFF)
+if(EXISTS ${PROJECT_SOURCE_DIR}/viewer/node_modules/three/package.json)
+  set(_swarmcap_viewer_default ON)
+endif()
+option(SWARMCAP_WITH_VIEWER "Build `swarmcap view` with three.js embedded (needs npm ci in viewer/)" ${_swarmcap_viewer_default})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

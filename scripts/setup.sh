@@ -12,16 +12,52 @@ PACKAGES=(
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
 # Optional: pagmo2 for the outside optimizer peers pagmo-pso, pagmo-cmaes (-DSWARMCAP_WITH_PAGMO=ON).
 if [ "${SWARMCAP_WITH_PAGMO:-0}" = "1" ]; then PACKAGES+=(libpagmo-dev); fi
+# Optional: `swarmcap view` (-DSWARMCAP_WITH_VIEWER=ON): three.js from the npm registry (npm ci in
+# viewer/, below; node and npm from Debian when the machine has none) and, for its test, Chromium
+# (headless, software WebGL) and Python's PIL.
+if [ "${SWARMCAP_WITH_VIEWER:-0}" = "1" ]; then
+  PACKAGES+=(chromium python3-pil)
+  if ! command -v npm >/dev/null 2>&1; then PACKAGES+=(nodejs npm); fi
+fi
+# The viewer's three.js: `npm ci` in viewer/ (exact versions of package-lock.json), also without
+# SWARMCAP_WITH_VIEWER when npm is there; the build then embeds it.
+viewer_npm() {
+  local dir
+  dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/viewer"
+  if ! command -v npm >/dev/null 2>&1; then
+    if [ "${SWARMCAP_WITH_VIEWER:-0}" = "1" ]; then echo "setup: npm is missing" >&2; exit 1; fi
+    echo "setup: no npm: swarmcap view is left out (SWARMCAP_WITH_VIEWER=1 installs it)"
+    return 0
+  fi
+  node_major=$(node -p 'process.versions.node.split(".")[0]' 2>/dev/null || echo 0)
+  if [ "$node_major" -lt 18 ]; then
+    echo "setup: node $(node --version 2>/dev/null) is older than 18; the viewer needs 18 or newer" >&2
+    if [ "${SWARMCAP_WITH_VIEWER:-0}" = "1" ]; then exit 1; fi
+    return 0
+  fi
+  if [ -f "$dir/node_modules/three/package.json" ] &&
+     [ "$(node -p "require('$dir/node_modules/three/package.json').version")" = \
+       "$(node -p "require('$dir/package-lock.json').packages['node_modules/three'].version")" ]; then
+    echo "setup: viewer/node_modules up to date"
+    return 0
+  fi
+  echo "setup: npm ci in viewer/"
+  if ! (cd "$dir" && npm ci --no-audit --no-fund); then
+    if [ "${SWARMCAP_WITH_VIEWER:-0}" = "1" ]; then exit 1; fi
+    echo "setup: npm ci failed: swarmcap view is left out"
+  fi
+}
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all packages present"
-  exit 0
+else
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+viewer_npm

@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 
@@ -43,7 +45,7 @@ std::string Tmp(const std::string& name) {
 
 TEST(Cli, HelpOnEveryVerbExitsZero) {
   EXPECT_EQ(RunCli("--help").code, 0);
-  for (const char* verb : {"info", "synth", "fit", "eval", "demo"}) {
+  for (const char* verb : {"info", "synth", "fit", "eval", "demo", "view"}) {
     const Result r = RunCli(std::string(verb) + " --help");
     EXPECT_EQ(r.code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb << ": " << r.out;
@@ -195,6 +197,30 @@ TEST(Cli, DemoRunsEndToEnd) {
   EXPECT_TRUE(fs::exists(out + "/take/take.json"));
   EXPECT_TRUE(fs::exists(out + "/fit/summary.json"));
   fs::remove_all(out);
+}
+
+TEST(Cli, ViewWritesOnePageOrSaysHowToGetTheViewer) {
+  const std::string take = Tmp("view_take"), out = Tmp("view_out");
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --frames 0:3 --out " + take).code, 0);
+  Result r = RunCli("view --take " + take + " --out " + out);
+  if (r.code == 2) {  // a build without the viewer
+    EXPECT_NE(r.out.find("-DSWARMCAP_WITH_VIEWER=ON"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out));
+    return;
+  }
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream page(out + "/index.html");
+  std::string text((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("<meta name=\"generator\" content=\"swarmcap view\">"), std::string::npos);
+  EXPECT_EQ(RunCli("view --take " + take + " --out " + out).code, 0);  // its own folder: replaced
+  // A missing estimate is a bad input naming the file; a foreign folder is refused.
+  r = RunCli("view --take " + take + " --estimate " + Tmp("no_estimate") + " --out " + out);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("markers.csv"), std::string::npos) << r.out;
+  r = RunCli("view --take " + take + " --out " + take);
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_FALSE(fs::exists(take + "/index.html"));
+  EXPECT_EQ(RunCli("view --out " + out).code, 2);  // --take is required
 }
 
 }  // namespace

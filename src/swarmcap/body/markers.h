@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string_view>
+#include <utility>
 
 namespace swarmcap {
 
@@ -23,6 +24,19 @@ enum MarkerId : int {
   kLHip, kLKnee, kLAnkle, kLToe,
   kRHip, kRKnee, kRAnkle, kRToe,
 };
+
+// The 18 segments of the stick figure, a tree over the 19 markers: pelvis to
+// neck to head top, neck to each shoulder, elbow, wrist and hand, pelvis to
+// each hip, knee, ankle and toe. The pictures of `swarmcap render` and the
+// page of `swarmcap view` draw these.
+inline constexpr int kNumBones = 18;
+inline constexpr std::array<std::pair<int, int>, kNumBones> kSkeletonBones = {{
+    {kPelvis, kNeck},         {kNeck, kHeadTop},
+    {kNeck, kLShoulder},      {kLShoulder, kLElbow}, {kLElbow, kLWrist}, {kLWrist, kLHand},
+    {kNeck, kRShoulder},      {kRShoulder, kRElbow}, {kRElbow, kRWrist}, {kRWrist, kRHand},
+    {kPelvis, kLHip},         {kLHip, kLKnee},       {kLKnee, kLAnkle},  {kLAnkle, kLToe},
+    {kPelvis, kRHip},         {kRHip, kRKnee},       {kRKnee, kRAnkle},  {kRAnkle, kRToe},
+}};
 
 // The marker's name; index must be in [0, kNumMarkers).
 std::string_view MarkerName(int index);

@@ -16,5 +16,6 @@ void AddTrackCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);  // always registered; works only with OpenCV
 void AddExperimentCommand(CLI::App& app);
+void AddViewCommand(CLI::App& app);  // always registered; works only with the viewer (three.js)
 
 }  // namespace swarmcap::exe

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddDemoCommand(app);
   swarmcap::exe::AddRenderCommand(app);
   swarmcap::exe::AddExperimentCommand(app);
+  swarmcap::exe::AddViewCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

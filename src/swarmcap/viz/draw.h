@@ -28,17 +28,7 @@
 
 namespace swarmcap::viz {
 
-// The 18 segments of the stick figure, a tree over the 19 markers: pelvis to
-// neck to head top, neck to each shoulder, elbow, wrist and hand, pelvis to
-// each hip, knee, ankle and toe.
-inline constexpr int kNumBones = 18;
-inline constexpr std::array<std::pair<int, int>, kNumBones> kSkeletonBones = {{
-    {kPelvis, kNeck},         {kNeck, kHeadTop},
-    {kNeck, kLShoulder},      {kLShoulder, kLElbow}, {kLElbow, kLWrist}, {kLWrist, kLHand},
-    {kNeck, kRShoulder},      {kRShoulder, kRElbow}, {kRElbow, kRWrist}, {kRWrist, kRHand},
-    {kPelvis, kLHip},         {kLHip, kLKnee},       {kLKnee, kLAnkle},  {kLAnkle, kLToe},
-    {kPelvis, kRHip},         {kRHip, kRKnee},       {kRKnee, kRAnkle},  {kRAnkle, kRToe},
-}};
+// The stick figure is kSkeletonBones of body/markers.h.
 
 // Colours are OpenCV BGR.
 struct DrawStyle {
