@@ -2,7 +2,8 @@
 # The viewer in a real browser: `swarmcap view` on a small synthesised take
 # (with an estimate whose frames.csv marks frames lost and uncertain), two
 # frames rendered by headless Chromium with software WebGL (SwiftShader),
-# checked by check_screenshots.py: not blank, different, timeline marked.
+# checked by check_screenshots.py: not blank, different, timeline marked;
+# then interact.mjs drives the controls (keys, buttons, play/pause, orbit).
 #   view_browser_test.sh SWARMCAP_BINARY WORK_DIR [SCREENSHOT_COPY.png]
 # Exits 77 (ctest: skipped) when Chromium or Python's PIL is missing, unless
 # SWARMCAP_REQUIRE_BROWSER=1 (scripts/test.sh with SWARMCAP_WITH_VIEWER=1).
@@ -64,3 +65,9 @@ shoot 0 "$work/frame0.png"
 shoot 9 "$work/frame9.png"
 "$python" "$here/check_screenshots.py" "$work/frame0.png" "$work/frame9.png"
 if [ $# -ge 3 ]; then cp "$work/frame0.png" "$3"; fi
+# The controls, driven by playwright-core (a dev dependency in viewer/, installed by npm ci).
+if command -v node >/dev/null 2>&1 && [ -f "$here/../../viewer/node_modules/playwright-core/package.json" ]; then
+  node "$here/interact.mjs" "$chromium" "$work/view/index.html" 10
+else
+  skip "screenshots ok; controls not tested: no node or viewer/node_modules/playwright-core (npm ci in viewer/)"
+fi
