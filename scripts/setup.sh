@@ -35,9 +35,14 @@ viewer_npm() {
     if [ "${SWARMCAP_WITH_VIEWER:-0}" = "1" ]; then exit 1; fi
     return 0
   fi
-  if [ -f "$dir/node_modules/three/package.json" ] &&
-     [ "$(node -p "require('$dir/node_modules/three/package.json').version")" = \
-       "$(node -p "require('$dir/package-lock.json').packages['node_modules/three'].version")" ]; then
+  # Up to date when every package of the lock file is installed at its version.
+  if (cd "$dir" && node -e '
+      const lock = require("./package-lock.json");
+      for (const [p, v] of Object.entries(lock.packages)) {
+        if (!p) continue;
+        try { if (require("./" + p + "/package.json").version !== v.version) process.exit(1); }
+        catch (e) { process.exit(1); }
+      }' 2>/dev/null); then
     echo "setup: viewer/node_modules up to date"
     return 0
   fi
