@@ -170,6 +170,15 @@ for (const l of layers) {
   legend.appendChild(row);
 }
 {
+  // The cameras' names in their colours.
+  const names = document.createElement('div');
+  data.cameras.forEach((c, v) => {
+    const n = document.createElement('span');
+    n.textContent = ` ${c.name}`;
+    n.style.color = `#${colours[v].getHexString()}`;
+    names.appendChild(n);
+  });
+  legend.appendChild(names);
   const v = document.createElement('div');
   v.style.opacity = '0.6';
   v.textContent = `three.js ${data.three_version || THREE.REVISION}`;
