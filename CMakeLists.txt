@@ -21,6 +21,12 @@ option(SWARMCAP_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; script
 if(SWARMCAP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "SWARMCAP_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
+# `swarmcap view` embeds three.js from viewer/node_modules (`npm ci` in viewer/): on by default when it is there.
+set(_swarmcap_viewer_default OFF)
+if(EXISTS ${PROJECT_SOURCE_DIR}/viewer/node_modules/three/package.json)
+  set(_swarmcap_viewer_default ON)
+endif()
+option(SWARMCAP_WITH_VIEWER "Build `swarmcap view` with three.js embedded (needs npm ci in viewer/)" ${_swarmcap_viewer_default})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -25,5 +25,6 @@ void AddDemoCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);  // always registered; works only with OpenCV
 void AddExperimentCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
+void AddViewCommand(CLI::App& app);  // always registered; works only with the viewer (three.js)
 
 }  // namespace swarmcap::exe

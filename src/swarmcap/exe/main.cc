@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddRenderCommand(app);
   swarmcap::exe::AddExperimentCommand(app);
   swarmcap::exe::AddExportCommand(app);
+  swarmcap::exe::AddViewCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
