@@ -10,6 +10,7 @@
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/io/bvh.h"
 #include "swarmcap/io/c3d.h"
+#include "swarmcap/io/output_folder.h"
 #include "swarmcap/io/marker_export.h"
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/util/error.h"
@@ -67,32 +68,29 @@ std::string FormatFromPath(const std::string& path) {
   return "";
 }
 
-// An existing --out is replaced only when swarmcap wrote it (a C3D with
-// MANUFACTURER:COMPANY swarmcap, a TRC whose first line ends in
-// "swarmcap", a CSV with this export's header), when it already holds
-// exactly the new contents, or with --force.
+// The output rule of a single file (io/output_folder.h CheckOutputFile):
+// never an input of the estimate, a folder or a device; an existing --out
+// is replaced only when swarmcap wrote it (a C3D with MANUFACTURER:COMPANY
+// swarmcap, a TRC whose first line ends in "swarmcap", a CSV with this
+// export's header), when it already holds exactly the new contents, or
+// with --force.
 void CheckOutput(const ExportArgs& a, const std::string& contents, const std::string& csv_header) {
-  if (fs::is_directory(a.out)) throw UsageError(fmt::format("--out {} is a folder; give a file name", a.out));
-  const fs::path parent = fs::path(a.out).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent)) {
-    throw UsageError(fmt::format("--out {}: folder {} does not exist", a.out, parent.string()));
+  std::vector<std::string> inputs;
+  for (const char* f : {"markers.csv", "poses.csv", "frames.csv", "summary.json", "motion.bvh"}) {
+    inputs.push_back(a.estimate + "/" + f);
   }
-  if (!fs::exists(a.out) || a.force) return;
-  bool ours = false;
-  if (a.format == "c3d") {
-    ours = IsSwarmcapC3d(a.out);
-  } else {
-    const std::string old = ReadFileToString(a.out);
-    if (old == contents) return;
+  const auto ours = [&](const std::string& path) {
+    if (a.format == "c3d") return IsSwarmcapC3d(path);
+    const std::string old = ReadFileToString(path);
+    if (old == contents) return true;
     const std::string first = old.substr(0, old.find('\n'));
-    if (a.format == "trc") ours = StartsWith(first, "PathFileType") && first.size() >= 9 &&
-                                  first.compare(first.size() - 9, 9, "\tswarmcap") == 0;
-    if (a.format == "csv") ours = Trim(first) == csv_header;
-  }
-  if (!ours) {
-    throw UsageError(fmt::format("--out {} exists and was not written by swarmcap export; pass --force to replace it",
-                                 a.out));
-  }
+    if (a.format == "trc") {
+      return StartsWith(first, "PathFileType") && first.size() >= 9 &&
+             first.compare(first.size() - 9, 9, "\tswarmcap") == 0;
+    }
+    return a.format == "csv" && Trim(first) == csv_header;
+  };
+  CheckOutputFile(a.out, inputs, a.force, ours, "--out");
 }
 
 void RunExport(ExportArgs a) {

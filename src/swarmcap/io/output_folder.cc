@@ -270,7 +270,7 @@ void OutputFolder::Commit() {
 }
 
 void CheckOutputFile(const std::string& path, const std::vector<std::string>& inputs, bool force,
-                     bool (*ours)(const std::string& path), const std::string& flag) {
+                     const std::function<bool(const std::string& path)>& ours, const std::string& flag) {
   if (path.empty()) throw UsageError(flag + " needs a file name");
   const fs::path out = Canonical(path);
   for (const std::string& input : inputs) {

@@ -17,6 +17,7 @@
 //    was and removes the staging folder.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -81,10 +82,11 @@ class OutputFolder {
   bool committed_ = false;
 };
 
-// For a single output file (eval --per-frame): refuses (UsageError) a path
-// equal to an input, an existing non-regular file, and an existing file that
-// `ours` does not recognise as written by swarmcap, unless force.
+// For a single output file (eval --per-frame, export --out): refuses
+// (UsageError) a path equal to an input, an existing non-regular file, and
+// an existing file that `ours` does not recognise as written by swarmcap,
+// unless force.
 void CheckOutputFile(const std::string& path, const std::vector<std::string>& inputs, bool force,
-                     bool (*ours)(const std::string& path), const std::string& flag);
+                     const std::function<bool(const std::string& path)>& ours, const std::string& flag);
 
 }  // namespace swarmcap
