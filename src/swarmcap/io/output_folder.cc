@@ -52,11 +52,6 @@ bool SafeRelativeName(const std::string& name) {
   return p.filename() != kOutputMarkerFile;
 }
 
-bool IsDirectoryNoFollow(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_directory(fs::symlink_status(p, ec));
-}
-
 void CheckInputs(const std::string& dir, const OutputRule& rule) {
   const fs::path out = Canonical(dir);
   for (const std::string& input : rule.inputs) {
