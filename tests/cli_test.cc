@@ -734,9 +734,11 @@ TEST(Cli, ViewWritesOnePageOrSaysHowToGetTheViewer) {
   r = RunCli("view --take " + take + " --estimate " + Tmp("no_estimate") + " --out " + out);
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.out.find("markers.csv"), std::string::npos) << r.out;
-  r = RunCli("view --take " + take + " --out " + take);
-  EXPECT_EQ(r.code, 3) << r.out;
+  r = RunCli("view --take " + take + " --out " + take);  // the input itself: refused, --force or not
+  EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_FALSE(fs::exists(take + "/index.html"));
+  r = RunCli("view --take " + take + " --out " + take + " --force");
+  EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_EQ(RunCli("view --out " + out).code, 2);  // --take is required
 }
 

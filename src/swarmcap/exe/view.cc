@@ -41,7 +41,7 @@ view::PageAssets BuiltinAssets() {
 void AddViewCommand(CLI::App& app) {
   struct Args {
     std::string take, estimate, out;
-    bool quiet = false;
+    bool quiet = false, force = false;
   };
   auto a = std::make_shared<Args>();
   const std::string about =
@@ -57,8 +57,14 @@ void AddViewCommand(CLI::App& app) {
   cmd->add_option("--estimate", a->estimate, "estimate folder with markers.csv and frames.csv (swarmcap track or fit)");
   required(cmd->add_option("--out", a->out, "output folder (gets index.html)"));
   cmd->add_flag("--quiet", a->quiet, "print nothing");
+  cmd->add_flag("--force", a->force,
+                "write into a folder swarmcap view did not write (only index.html is replaced; nothing else is "
+                "deleted)");
   cmd->callback([a] {
     const view::PageAssets assets = BuiltinAssets();
+    // The output rule first, before any work (io/output_folder.h).
+    const OutputRule rule{"view", a->force, {a->take, a->estimate}};
+    CheckOutputFolder(a->out, rule);
     const Take take = ReadTake(a->take);
     std::optional<MarkerTrack> estimate;
     std::optional<view::FrameQuality> quality;
@@ -74,7 +80,7 @@ void AddViewCommand(CLI::App& app) {
     in.estimate_label = a->estimate;
     in.quality = quality ? &*quality : nullptr;
     const std::string page = view::MakeViewerPage(view::BuildViewerData(in), assets);
-    view::WriteViewerFolder(a->out, page);
+    view::WriteViewerFolder(a->out, page, rule);
     if (a->quiet) return;
     std::printf("wrote %s/index.html (%.1f MB): %d frames, %zu cameras%s%s%s\n", a->out.c_str(),
                 static_cast<double>(page.size()) / 1e6, take.info.num_frames, take.rig.cameras.size(),

@@ -369,23 +369,10 @@ bool IsViewerPage(const std::string& path) {
   return start.find(kPageGeneratorTag) != std::string::npos;
 }
 
-void WriteViewerFolder(const std::string& dir, const std::string& page) {
-  const fs::path d(dir);
-  std::error_code ec;
-  if (fs::exists(d, ec)) {
-    if (!fs::is_directory(d, ec)) throw InputError(dir, 0, "", "exists and is not a folder; choose another --out");
-    const bool empty = fs::is_empty(d, ec);
-    const fs::path index = d / "index.html";
-    if (!empty && !IsViewerPage(index.string())) {
-      throw InputError(dir, 0, "",
-                       "folder is not empty and holds no index.html written by swarmcap view; choose another --out "
-                       "or remove it");
-    }
-  } else {
-    fs::create_directories(d, ec);
-    if (ec) throw InputError(dir, 0, "", "cannot create the folder: " + ec.message());
-  }
-  WriteFileAtomically((d / "index.html").string(), page);
+void WriteViewerFolder(const std::string& dir, const std::string& page, const OutputRule& rule) {
+  OutputFolder out(dir, rule);
+  WriteFileAtomically(out.Path("index.html"), page);
+  out.Commit();
 }
 
 }  // namespace swarmcap::view

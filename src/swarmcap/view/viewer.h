@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "swarmcap/io/output_folder.h"
 #include "swarmcap/io/take.h"
 #include "swarmcap/io/take_files.h"
 
@@ -83,11 +84,11 @@ struct PageAssets {
 // module script. Checks (programmer error) the template's placeholders.
 std::string MakeViewerPage(const nlohmann::json& data, const PageAssets& assets);
 
-// Writes `dir`/index.html (atomically). `dir` may not exist yet (it is
-// created), be empty, or hold an index.html written by swarmcap view (which
-// is replaced; other files beside it are left alone); anything else is an
-// InputError and nothing is written.
-void WriteViewerFolder(const std::string& dir, const std::string& page);
+// Writes `dir`/index.html by the output rule of io/output_folder.h (verb
+// "view" unless `rule` says otherwise): `dir` is new, empty, or was written
+// by swarmcap view (its .swarmcap.json); anything else is a UsageError
+// naming --force, and even with it only index.html is replaced.
+void WriteViewerFolder(const std::string& dir, const std::string& page, const OutputRule& rule = OutputRule{"view"});
 
 // True when `path` is a page written by swarmcap view.
 bool IsViewerPage(const std::string& path);

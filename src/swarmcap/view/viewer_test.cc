@@ -297,14 +297,18 @@ TEST(WriteViewerFolder, WritesOnlyIntoNewEmptyOrOwnFolders) {
   const std::string foreign = TempDir("foreign");
   fs::create_directories(foreign);
   std::ofstream(foreign + "/index.html") << "<html>mine</html>";
-  EXPECT_THROW(WriteViewerFolder(foreign, page), InputError);
+  EXPECT_THROW(WriteViewerFolder(foreign, page), UsageError);
   EXPECT_EQ(ReadFileToString(foreign + "/index.html"), "<html>mine</html>");
 
   const std::string other = TempDir("other");
   fs::create_directories(other);
   std::ofstream(other + "/notes.txt") << "x";
-  EXPECT_THROW(WriteViewerFolder(other, page), InputError);
+  EXPECT_THROW(WriteViewerFolder(other, page), UsageError);
   EXPECT_FALSE(fs::exists(other + "/index.html"));
+  // --force: index.html is written, the user's file stays.
+  WriteViewerFolder(other, page, OutputRule{"view", true});
+  EXPECT_TRUE(IsViewerPage(other + "/index.html"));
+  EXPECT_EQ(ReadFileToString(other + "/notes.txt"), "x");
 }
 
 }  // namespace
