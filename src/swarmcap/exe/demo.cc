@@ -73,7 +73,8 @@ void AddDemoCommand(CLI::App& app) {
                o.detection_rate, o.false_positives_pct, o.noise_px);
     SynthToFolder(o, take_dir, false, OutputRule{"synth", a->force, {}});
     fmt::print("== fit: 45-DOF model fitted to the truth markers (the oracle floor)\n");
-    const FitReport r = FitToFolder(take_dir, fit_dir, "", LockRule::kClipMean, OutputRule{"fit", a->force, {}});
+    const FitReport r =
+        FitToFolder(take_dir, fit_dir, "", LockRule::kClipMean, false, OutputRule{"fit", a->force, {}});
     fmt::print("== eval of the fit against truth:\n{}", EvalResultToText(r.eval));
     fmt::print("oracle floor: mean {:.2f} mm, max over frames {:.2f} mm, {:.3f} ms per frame (median)\n",
                r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
