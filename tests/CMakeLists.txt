@@ -1,41 +1,30 @@
-# Integration tests: the command-line tool run as a user runs it.
-if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
-  add_executable(cli_test cli_test.cc)
-  target_link_libraries(cli_test PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json swarmcap_options)
-  target_compile_definitions(cli_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                              SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
-  target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
-  add_dependencies(cli_test swarmcap)
-  gtest_discover_tests(cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
-  # info on C3D files and the export verb; reads what they write with the library.
-  add_executable(c3d_cli_test c3d_cli_test.cc)
-  target_link_libraries(c3d_cli_test PRIVATE swarmcap::swarmcap GTest::gtest GTest::gtest_main
-                        nlohmann_json::nlohmann_json swarmcap_options)
-  target_compile_definitions(c3d_cli_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                  SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
-  target_include_directories(c3d_cli_test PRIVATE ${PROJECT_SOURCE_DIR})
-  add_dependencies(c3d_cli_test swarmcap)
-  gtest_discover_tests(c3d_cli_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
-endif()
+# swarmcap_add_cli_test(NAME LIBS ...): a test of the command-line tool run as
+# a user runs it (tests/cli_testing.h), linked to LIBS to read what it writes.
+function(swarmcap_add_cli_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+                                        swarmcap_options)
+  target_compile_definitions(${name} PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  add_dependencies(${name} swarmcap)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
+endfunction()
 
-# The installed CMake package: install, build examples/consumer/ against it, run it.
 if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
+  # Exit codes, messages, JSON output, the output-folder rule.
+  swarmcap_add_cli_test(cli_test)
+  # info on C3D files and the export verb; reads what they write with the library.
+  swarmcap_add_cli_test(c3d_cli_test LIBS swarmcap::swarmcap)
+  # Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
+  swarmcap_add_cli_test(bvh_export_test LIBS swarmcap_synth swarmcap_io)
+
+  # The installed CMake package: install, build examples/consumer/ against it, run it.
   add_test(NAME package_consumer
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_consumer_test.sh ${PROJECT_BINARY_DIR}
                    $<TARGET_FILE:swarmcap> ${CMAKE_GENERATOR})
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
-endif()
-
-# Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
-if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
-  add_executable(bvh_export_test bvh_export_test.cc)
-  target_link_libraries(bvh_export_test PRIVATE swarmcap_synth swarmcap_io GTest::gtest GTest::gtest_main
-                                                nlohmann_json::nlohmann_json swarmcap_options)
-  target_compile_definitions(bvh_export_test PRIVATE SWARMCAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                     SWARMCAP_BINARY="$<TARGET_FILE:swarmcap>")
-  target_include_directories(bvh_export_test PRIVATE ${PROJECT_SOURCE_DIR})
-  add_dependencies(bvh_export_test swarmcap)
-  gtest_discover_tests(bvh_export_test WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
 endif()
 
 # Inputs the fuzzers found (tests/data/fuzz/<reader>/), replayed through

@@ -26,6 +26,7 @@
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
 #include "tests/bvh_grammar.h"
+#include "tests/cli_testing.h"
 #include "tests/testing.h"
 
 namespace swarmcap {
@@ -34,29 +35,10 @@ namespace fs = std::filesystem;
 using testing::CheckStrictBvh;
 using testing::TestData;
 
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using Result = swarmcap::testing::CliResult;
+using swarmcap::testing::RunCli;
 
-Result RunCli(const std::string& args) {
-  const std::string cmd = std::string(SWARMCAP_BINARY) + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string Tmp(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("swarmcap_bvhx_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p.string();
-}
+std::string Tmp(const std::string& name) { return swarmcap::testing::FreshTempPath("swarmcap_bvhx_", name); }
 
 double MaxJointDifference(const MotionClip& a, const MotionClip& b) {
   const auto pa = SkeletonJointPositions(a.skeleton, a.motion);

@@ -17,35 +17,17 @@
 #include "swarmcap/io/marker_export.h"
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/util/text.h"
+#include "tests/cli_testing.h"
 #include "tests/testing.h"
 
 namespace swarmcap {
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;
-};
+using Result = swarmcap::testing::CliResult;
+using swarmcap::testing::RunCli;
 
-Result RunCli(const std::string& args, bool merge_stderr = true) {
-  std::string cmd = std::string(SWARMCAP_BINARY) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string Tmp(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("swarmcap_c3dcli_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p.string();
-}
+std::string Tmp(const std::string& name) { return swarmcap::testing::FreshTempPath("swarmcap_c3dcli_", name); }
 
 TEST(InfoC3d, SmallFileJson) {
   const Result r = RunCli("info --json " + testing::TestData("c3d/dec_int16.c3d"), false);

@@ -18,46 +18,19 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/cli_testing.h"
 #include "tests/testing.h"
 
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out;  // stdout + stderr
-};
+using Result = swarmcap::testing::CliResult;
+using swarmcap::testing::RunCli;
 
-Result RunCli(const std::string& args, bool merge_stderr = true) {
-  std::string cmd = std::string(SWARMCAP_BINARY) + " " + args + (merge_stderr ? " 2>&1" : " 2>/dev/null");
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string Tmp(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("swarmcap_cli_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p.string();
-}
+std::string Tmp(const std::string& name) { return swarmcap::testing::FreshTempPath("swarmcap_cli_", name); }
 
 Result RunCliStderr(const std::string& args) {  // stdout dropped, stderr kept
-  const std::string cmd = std::string(SWARMCAP_BINARY) + " " + args + " 2>&1 >/dev/null";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return swarmcap::testing::RunShell(std::string(SWARMCAP_BINARY) + " " + args + " 2>&1 >/dev/null");
 }
 
 void Put(const std::string& path, const std::string& text) {
