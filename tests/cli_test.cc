@@ -273,6 +273,9 @@ TEST(Cli, TrackSmoothParsesItsModes) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["smooth"]["mode"], "offline");
   fs::remove_all(take);
+  fs::remove_all(out);
+}
+
 TEST(Cli, FitFromDetectionsAndTrackStrictExitsFourOnLostFrames) {
   const std::string take = Tmp("take_lost"), fit = Tmp("fit_det"), out = Tmp("track_lost");
   ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.6 --noise-mm 5 --out " + take).code, 0);
@@ -689,6 +692,8 @@ TEST(Cli, InfoOnCalibrationsChecksUnitsAndFolders) {
              swarmcap::testing::TestData("calib/extri.yml"));
   EXPECT_EQ(r.code, 0) << r.out;
   fs::remove_all(dir);
+}
+
 TEST(Cli, ViewWritesOnePageOrSaysHowToGetTheViewer) {
   const std::string take = Tmp("view_take"), out = Tmp("view_out");
   ASSERT_EQ(RunCli("synth --motion builtin:walk --frames 0:3 --out " + take).code, 0);

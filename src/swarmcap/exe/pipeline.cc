@@ -127,7 +127,7 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
   FitReport report;
   report.frames = fit.poses.size();
   double sum = 0;
-  for (double r : fit.rms_mm) sum += r;
+  for (double rms : fit.rms_mm) sum += rms;
   report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
   report.median_ms = Median(fit.ms);
   report.has_eval = take.truth.has_value();
