@@ -334,12 +334,7 @@ PYBIND11_MODULE(swarmcap, m) {
         } else {
           t = &take.cast<const PyTake&>();
         }
-        SmootherOptions smoother;
-        std::string error;
-        if (!ParseSmoothMode(smooth, &smoother, &error)) throw UsageError(error);
-        // As `swarmcap track`: the smoother associates like the refinement.
-        smoother.gate_px = o.refine_options.gate_px;
-        smoother.kernel_px = o.refine_options.huber_px;
+        const SmootherOptions smoother = TrackSmootherOptions(o, smooth);
         PyTrackResult r;
         {
           py::gil_scoped_release release;

@@ -113,7 +113,15 @@ TEST(Cli, BadInputExitsThreeNamingFileAndLine) {
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("non_numeric_value.bvh:"), std::string::npos) << r.out;
   EXPECT_EQ(RunCli("info /nonexistent/file.bvh").code, 3);
-  EXPECT_EQ(RunCli("info " + swarmcap::testing::TestData("asf/tiny.amc")).code, 3);  // needs --skeleton
+  // An AMC finds its ASF beside it; alone in its folder it needs --skeleton.
+  EXPECT_EQ(RunCli("info " + swarmcap::testing::TestData("asf/tiny.amc")).code, 0);
+  const std::string alone = Tmp("amc_alone");
+  fs::create_directories(alone);
+  fs::copy_file(swarmcap::testing::TestData("asf/tiny.amc"), alone + "/tiny.amc");
+  const Result amc = RunCli("info " + alone + "/tiny.amc");
+  EXPECT_EQ(amc.code, 3) << amc.out;
+  EXPECT_NE(amc.out.find("--skeleton"), std::string::npos) << amc.out;
+  fs::remove_all(alone);
 }
 
 TEST(Cli, InfoDescribesCalibrations) {

@@ -1,12 +1,13 @@
-// Reads a take folder, tracks it with swarmcap's default tracker (from the
-// oracle fit of frame 0 when the take has truth, else the automatic
-// initialisation) and prints the mean marker error against the truth (mu, mm).
+// Reads a take folder, tracks it as `swarmcap track` does by default (from
+// the oracle fit of frame 0 when the take has truth, else the automatic
+// initialisation; then the offline smoother) and prints the mean marker
+// error against the truth (mu, mm).
 #include <cstdio>
 #include <exception>
 
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/io/take.h"
-#include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/track/track_output.h"
 #include "swarmcap/track/tracker.h"
 
 int main(int argc, char** argv) {
@@ -16,15 +17,12 @@ int main(int argc, char** argv) {
   }
   try {
     const swarmcap::Take take = swarmcap::ReadTake(argv[1]);
-    const swarmcap::BodyModel model = swarmcap::BuildTakeBodyModel(take);
     swarmcap::TrackerOptions options;
     options.init = take.truth ? "truth" : "auto";
-    const swarmcap::TrackResult result = swarmcap::TrackTake(take, model, options);
-    std::printf("frames %zu\n", result.frames.size());
-    if (take.truth) {
-      const swarmcap::EvalResult eval = swarmcap::Evaluate(*take.truth, result.markers);
-      std::printf("mu_mm %.3f\n", eval.mean_mm);
-    }
+    const swarmcap::TrackReport report =
+        swarmcap::TrackLoadedTake(take, argv[1], options, "", {}, swarmcap::TrackSmootherOptions(options));
+    std::printf("frames %zu\n", report.result.frames.size());
+    if (report.eval) std::printf("mu_mm %.3f\n", report.eval->mean_mm);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "track_take: %s\n", e.what());
     return 3;

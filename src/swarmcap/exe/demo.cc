@@ -81,10 +81,7 @@ void AddDemoCommand(CLI::App& app) {
     fmt::print("== track: {} / {} likelihood / {} config, init {}, seed {}\n", to.algorithm, to.likelihood.type,
                to.config, to.init, to.seed);
     // The smoothing `swarmcap track` does by default on a file.
-    SmootherOptions smooth;
-    smooth.mode = SmoothMode::kOffline;
-    smooth.gate_px = to.refine_options.gate_px;
-    smooth.kernel_px = to.refine_options.huber_px;
+    const SmootherOptions smooth = TrackSmootherOptions(to, "offline");
     const TrackReport t =
         TrackToFolder(take_dir, track_dir, to, "", false, smooth, OutputRule{"track", a->force, {}});
     fmt::print("== eval of the tracker against truth:\n{}", EvalResultToText(*t.eval));

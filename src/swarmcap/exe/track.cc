@@ -187,11 +187,8 @@ void AddTrackCommand(CLI::App& app) {
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);
     WarnAboutThreads(opt.threads);
-    SmootherOptions smooth;
-    if (!ParseSmoothMode(a->smooth, &smooth, &error)) throw UsageError(error);
+    SmootherOptions smooth = TrackSmootherOptions(opt, a->smooth);
     if (a->paper && smooth_option->count() == 0) smooth.mode = SmoothMode::kOff;  // the paper's output as it was
-    smooth.gate_px = opt.refine_options.gate_px;
-    smooth.kernel_px = opt.refine_options.huber_px;
     const TrackReport r =
         TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth, OutputRule{"track", a->force, {}});
     WarnAboutQuality(r);

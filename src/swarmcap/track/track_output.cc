@@ -249,6 +249,15 @@ void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const M
                      "support,reproj_px,status,unsupported", quality);
 }
 
+SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::string& mode) {
+  SmootherOptions smooth;
+  std::string error;
+  if (!ParseSmoothMode(mode, &smooth, &error)) throw UsageError(error);
+  smooth.gate_px = options.refine_options.gate_px;
+  smooth.kernel_px = options.refine_options.huber_px;
+  return smooth;
+}
+
 TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path, const TrackProgress& progress,
                             const SmootherOptions& smoother) {

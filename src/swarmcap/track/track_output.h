@@ -72,6 +72,12 @@ struct TrackReport {
   MotionClip motion;               // the subject animated by the estimate (motion.bvh)
 };
 
+// The smoother of `swarmcap track --smooth MODE` ("off", "lag:N" or
+// "offline", the command line's default): it associates detections like
+// the tracker's refinement (options.refine_options' gate and kernel).
+// UsageError for another MODE.
+SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::string& mode = "offline");
+
 // What TrackTakeToFolder does between reading the take and writing the
 // folder, for a take already in memory (`take_dir` names it in messages and
 // in summary.json): builds its body model, tracks, smooths, evaluates
