@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <thread>
 
 #include <fmt/core.h>
@@ -12,6 +13,7 @@
 
 #include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/progress.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap::exe {
@@ -169,18 +171,12 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
                           const TrackerOptions& options, const std::string& mapping_path, bool quiet,
                           const SmootherOptions& smoother, const OutputRule& rule) {
+  // A bar on a terminal; a line every 5 s with the time left otherwise
+  // (a log, a batch job); nothing with --quiet.
   TrackProgress progress;
-  const bool bar = !quiet && ::isatty(STDERR_FILENO);
-  if (bar) {
-    progress = [](int done, int total) {
-      constexpr int kWidth = 40;
-      const int filled = total > 0 ? done * kWidth / total : kWidth;
-      std::string line(kWidth, ' ');
-      for (int i = 0; i < filled; ++i) line[i] = '#';
-      std::fprintf(stderr, "\rtrack [%s] %d/%d frames", line.c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
+  if (!quiet) {
+    auto printer = std::make_shared<ProgressPrinter>("track", ::isatty(STDERR_FILENO) != 0);
+    progress = [printer](int done, int total) { printer->Update(done, total); };
   }
   // The take's warnings come before the progress bar: TrackTakeToFolder
   // reports them through its result, so read them first here.

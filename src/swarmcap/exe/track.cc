@@ -165,7 +165,7 @@ void AddTrackCommand(CLI::App& app) {
                   "quality: a frame is lost below this share of markers matched in >= 2 views")
       ->capture_default_str();
   cmd->add_flag("--json", a->json, "print summary.json");
-  cmd->add_flag("--quiet", a->quiet, "no progress bar");
+  cmd->add_flag("--quiet", a->quiet, "no progress (a bar on a terminal, otherwise a line every 5 s with the time left)");
   AddForceFlag(cmd, &a->force);
   cmd->callback([a, smooth_option] {
     TrackerOptions& opt = a->options;
