@@ -342,7 +342,7 @@ PYBIND11_MODULE(swarmcap, m) {
         }
         return r;
       },
-      "take"_a, "seed"_a = 1, "init"_a = "truth", "mapping"_a = "", "smooth"_a = "offline",
+      "take"_a, "seed"_a = 1, "init"_a = "auto", "mapping"_a = "", "smooth"_a = "offline",
       "Tracks a take (a Take or a folder) as `swarmcap track` does: the same seed and options give the\n"
       "CLI's markers.csv exactly. smooth='off'|'lag:N'|'offline' (the CLI's default). Options as the\n"
       "CLI's: algorithm=, likelihood=, config=, threads=, paper=True, point_prior=, recovery_sweeps=,\n"

@@ -65,6 +65,9 @@ void AddTrackCommand(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   TrackerOptions& o = a->options;
+  // A real take has no truth: the command line finds the subject itself
+  // unless told --init truth (the paper's protocol, as the experiments run).
+  o.init = "auto";
   CLI::App* cmd = app.add_subcommand(
       "track", "Track a take: annealed PSO over the six body partitions, frame by frame; writes poses.csv, "
                "markers.csv, motion.bvh, frames.csv and summary.json");
@@ -86,7 +89,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--threads", o.threads,
                   "threads evaluating particles, 1.." + std::to_string(kMaxThreads) + " (the result does not depend on it)")
       ->capture_default_str();
-  cmd->add_option("--init", o.init, "frame 0: truth (the oracle fit of the truth) or auto (no ground truth)")
+  cmd->add_option("--init", o.init,
+                  "frame 0: auto (found from the detections, no ground truth) or truth (the oracle fit of the "
+                  "take's truth, the paper's protocol)")
       ->check(CLI::IsMember({"truth", "auto"}))
       ->capture_default_str();
   const std::string np = "1.." + std::to_string(kMaxParticles), ni = "1.." + std::to_string(kMaxIterations);
