@@ -59,7 +59,9 @@ def main():
     ap.add_argument("--gap", default="40:60")
     ap.add_argument("--seed", default="1")
     ap.add_argument("--swarmcap", default=DEFAULT_SWARMCAP)
-    ap.add_argument("--track-args", default="")
+    # The settings RESULTS was measured with (init at the truth, no smoothing:
+    # the track defaults of the day); pass --track-args "" for today's defaults.
+    ap.add_argument("--track-args", default="--init truth --smooth off")
     ap.add_argument("--skip-floors", action="store_true")
     args = ap.parse_args()
     b = args.swarmcap
