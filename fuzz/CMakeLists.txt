@@ -2,9 +2,7 @@
 # Configure a separate build with clang and -DSWARMCAP_FUZZ=ON; every module
 # is then compiled with -fsanitize=fuzzer-no-link,address,undefined (see the
 # top-level CMakeLists.txt). scripts/fuzz.sh does all of it.
-# The C3D reader: add "c3d" to the list when io/c3d.h exists (and its
-# RunC3d entry in fuzz_targets.h).
-set(SWARMCAP_FUZZ_TARGETS bvh asf amc take_json cameras_json detections_csv truth_csv opencv_yaml toml qca)
+set(SWARMCAP_FUZZ_TARGETS bvh asf amc take_json cameras_json detections_csv truth_csv opencv_yaml toml qca c3d)
 foreach(_t ${SWARMCAP_FUZZ_TARGETS})
   add_executable(swarmcap_fuzz_${_t} fuzz_main.cc)
   target_compile_definitions(swarmcap_fuzz_${_t} PRIVATE SWARMCAP_FUZZ_TARGET="${_t}")

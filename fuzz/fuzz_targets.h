@@ -25,6 +25,7 @@
 #include "swarmcap/camera/opencv_yaml.h"
 #include "swarmcap/io/asf_amc.h"
 #include "swarmcap/io/bvh.h"
+#include "swarmcap/io/c3d.h"
 #include "swarmcap/io/take.h"
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/util/error.h"
@@ -125,8 +126,9 @@ inline void RunTakeJson(const std::string& b) {
   ReadTake(dir);
 }
 
-// Every reader. C3D: add {"c3d", RunC3d} here (and fuzz/c3d_fuzz.cc, one
-// line in fuzz/CMakeLists.txt) when io/c3d.h exists.
+inline void RunC3d(const std::string& b) { ParseC3d(b, "fuzz.c3d"); }
+
+// Every reader.
 inline const std::vector<Target>& Targets() {
   static const std::vector<Target> targets = {
       {"bvh", RunBvh},
@@ -139,6 +141,7 @@ inline const std::vector<Target>& Targets() {
       {"opencv_yaml", RunOpenCvYaml},
       {"toml", RunToml},
       {"qca", RunQca},
+      {"c3d", RunC3d},
   };
   return targets;
 }

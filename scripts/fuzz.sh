@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-600}
 shift || true
 BUILD_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
-ALL=(bvh asf amc take_json cameras_json detections_csv truth_csv opencv_yaml toml qca)
+ALL=(bvh asf amc take_json cameras_json detections_csv truth_csv opencv_yaml toml qca c3d)
 TARGETS=("$@")
 if [ ${#TARGETS[@]} -eq 0 ]; then TARGETS=("${ALL[@]}"); fi
 LAUNCHER=()
@@ -32,9 +32,10 @@ seeds() {
     cameras_json) find tests/data/calib tests/data/broken/calib -name '*.json' ;;
     detections_csv) find tests/data/take tests/data/broken/take -name 'detections*.csv' ;;
     truth_csv) find tests/data/take tests/data/broken/take -name 'markers*.csv' ;;
-    opencv_yaml) find tests/data/calib tests/data/broken/calib -name '*.yml' -o -name 'yaml_*' ;;
+    opencv_yaml) find tests/data/calib tests/data/broken/calib -type f \( -name '*.yml' -o -name 'yaml_*' \) ;;
     toml) find tests/data/calib tests/data/broken/calib -name '*.toml' ;;
     qca) find tests/data/calib tests/data/broken/calib -name '*.qca*' ;;
+    c3d) find tests/data/c3d -name '*.c3d' ;;
   esac
   if [ -d "tests/data/fuzz/$1" ]; then find "tests/data/fuzz/$1" -type f; fi
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/json.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap::internal {
@@ -15,14 +16,7 @@ int LineOfByte(const std::string& text, size_t byte) {
 
 nlohmann::json ReadJsonFile(const std::string& path, std::string* text) {
   std::string contents = ReadFileToString(path);
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(contents);
-  } catch (const nlohmann::json::parse_error& e) {
-    // e.byte is 1-based and points just past the offending character.
-    throw InputError(path, LineOfByte(contents, e.byte == 0 ? 0 : e.byte - 1), "",
-                     "invalid JSON: " + JsonErrorText(e));
-  }
+  nlohmann::json doc = ParseJson(contents, path);
   if (text) *text = std::move(contents);
   return doc;
 }

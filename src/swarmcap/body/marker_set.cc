@@ -10,6 +10,7 @@
 #include "swarmcap/body/json_file.h"
 #include "swarmcap/body/markers.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/json.h"
 
 namespace swarmcap {
 namespace {
@@ -209,12 +210,7 @@ MarkerSet BuiltinMarkerSet(std::string_view name) {
 }
 
 MarkerSet ParseMarkerSetJson(const std::string& text, const std::string& file) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(file, 0, "", fmt::format("not valid JSON: {}", e.what()));
-  }
+  const nlohmann::json j = ParseJson(text, file);
   if (!j.is_object() || j.value("format", "") != "swarmcap-markerset") {
     throw InputError(file, 0, "format", "expected \"swarmcap-markerset\"");
   }

@@ -14,6 +14,7 @@
 #include "swarmcap/camera/calibration_check.h"
 #include "swarmcap/camera/calibration_internal.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/json.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap {
@@ -140,16 +141,7 @@ int LineOfByte(const std::string& text, size_t byte) {
 }  // namespace
 
 Rig ParseCamerasJson(const std::string& text, const std::string& file) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string message = e.what();
-    // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
-    if (const size_t p = message.find("] "); p != std::string::npos) message = message.substr(p + 2);
-    throw InputError(file, LineOfByte(text, e.byte > 0 ? e.byte - 1 : 0), "",
-                     "invalid JSON: " + message);
-  }
+  const json root = ParseJson(text, file);
   const JsonReader r(file);
   if (!root.is_object()) r.Fail("", "expected a JSON object at the top level");
   const json& format = r.Require(root, "", "format");

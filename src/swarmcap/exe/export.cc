@@ -14,6 +14,7 @@
 #include "swarmcap/io/marker_export.h"
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/json.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap::exe {
@@ -28,12 +29,7 @@ struct ExportArgs {
 };
 
 nlohmann::json ReadJsonFile(const std::string& path) {
-  const std::string text = ReadFileToString(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, "", fmt::format("not valid JSON: {}", e.what()));
-  }
+  return ParseJson(ReadFileToString(path), path);
 }
 
 // The estimate's frame rate: summary.json "fps" (track), else the fps of

@@ -11,6 +11,7 @@
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/io/bvh.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/json.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap {
@@ -33,15 +34,7 @@ namespace {
 
 TakeInfo ParseTakeInfo(const std::string& path) {
   const std::string text = ReadFileToString(path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // nlohmann reports a byte offset; turn it into a line number.
-    int line = 1;
-    for (size_t i = 0; i < e.byte && i < text.size(); ++i) line += text[i] == '\n';
-    throw InputError(path, line, "", "invalid JSON: " + JsonErrorText(e));
-  }
+  const nlohmann::json j = ParseJson(text, path);
   auto need = [&](const char* key) -> const nlohmann::json& {
     if (!j.is_object() || !j.contains(key)) throw InputError(path, 0, key, "missing key");
     return j.at(key);

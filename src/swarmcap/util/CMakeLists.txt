@@ -1,1 +1,1 @@
-swarmcap_module(util LIBS fmt::fmt)
+swarmcap_module(util LIBS fmt::fmt nlohmann_json::nlohmann_json)
