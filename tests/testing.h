@@ -14,15 +14,18 @@ inline std::string TestData(const std::string& rel) {
   return SourceDir() + "/tests/data/" + rel;
 }
 
-// The shared real-mocap folder: $SWARMCAP_MOCAP_DIR, else ../shared/data/mocap
-// beside the repository. Empty when it does not exist.
-inline std::string SharedMocapDir() {
-  if (const char* env = std::getenv("SWARMCAP_MOCAP_DIR")) {
+// A shared data folder: $ENV_VAR, else ../shared/data/SUB beside the
+// repository. Empty when it does not exist.
+inline std::string SharedDataDir(const char* env_var, const std::string& sub) {
+  if (const char* env = std::getenv(env_var)) {
     if (std::filesystem::is_directory(env)) return env;
   }
-  std::string dir = SourceDir() + "/../shared/data/mocap";
+  std::string dir = SourceDir() + "/../shared/data/" + sub;
   return std::filesystem::is_directory(dir) ? dir : std::string();
 }
+
+// The shared real-mocap folder (BVH, ASF/AMC clips): $SWARMCAP_MOCAP_DIR.
+inline std::string SharedMocapDir() { return SharedDataDir("SWARMCAP_MOCAP_DIR", "mocap"); }
 
 }  // namespace swarmcap::testing
 
@@ -35,15 +38,8 @@ inline std::string SharedMocapDir() {
 
 namespace swarmcap::testing {
 
-// The shared real-marker folder ../shared/data/markers (C3D files);
-// $SWARMCAP_MARKERS_DIR overrides. Empty when it does not exist.
-inline std::string SharedMarkersDir() {
-  if (const char* env = std::getenv("SWARMCAP_MARKERS_DIR")) {
-    if (std::filesystem::is_directory(env)) return env;
-  }
-  std::string dir = SourceDir() + "/../shared/data/markers";
-  return std::filesystem::is_directory(dir) ? dir : std::string();
-}
+// The shared real-marker folder (C3D files): $SWARMCAP_MARKERS_DIR.
+inline std::string SharedMarkersDir() { return SharedDataDir("SWARMCAP_MARKERS_DIR", "markers"); }
 
 }  // namespace swarmcap::testing
 

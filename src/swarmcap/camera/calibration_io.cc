@@ -132,12 +132,6 @@ class JsonReader {
   std::string file_;
 };
 
-// 1-based line of a byte offset.
-int LineOfByte(const std::string& text, size_t byte) {
-  byte = std::min(byte, text.size());
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n'));
-}
-
 }  // namespace
 
 Rig ParseCamerasJson(const std::string& text, const std::string& file) {

@@ -28,10 +28,6 @@ struct ExportArgs {
   bool force = false;
 };
 
-nlohmann::json ReadJsonFile(const std::string& path) {
-  return ParseJson(ReadFileToString(path), path);
-}
-
 // The estimate's frame rate: summary.json "fps" (track), else the fps of
 // the take named by summary.json "take" (fit), else --fps.
 double EstimateFps(const std::string& dir, double fps_flag) {

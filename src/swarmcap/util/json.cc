@@ -21,4 +21,6 @@ nlohmann::json ParseJson(const std::string& text, const std::string& file) {
   }
 }
 
+nlohmann::json ReadJsonFile(const std::string& path) { return ParseJson(ReadFileToString(path), path); }
+
 }  // namespace swarmcap

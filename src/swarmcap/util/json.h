@@ -13,4 +13,7 @@ namespace swarmcap {
 
 nlohmann::json ParseJson(const std::string& text, const std::string& file);
 
+// ParseJson of the whole file at `path` (ReadFileToString's limits).
+nlohmann::json ReadJsonFile(const std::string& path);
+
 }  // namespace swarmcap
