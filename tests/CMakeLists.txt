@@ -17,6 +17,8 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   swarmcap_add_cli_test(cli_test)
   # info on C3D files and the export verb; reads what they write with the library.
   swarmcap_add_cli_test(c3d_cli_test LIBS swarmcap::swarmcap)
+  # swarmcap subject: calibration from a C3D, VSK import, errors and the output rule.
+  swarmcap_add_cli_test(subject_cli_test LIBS swarmcap::swarmcap)
   # Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
   swarmcap_add_cli_test(bvh_export_test LIBS swarmcap_synth swarmcap_io)
 

@@ -1,7 +1,7 @@
 # Modules, lowest layer first: a module links only modules listed before it.
-#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> smooth -> eval -> track -> experiment
+#   util -> geometry -> camera, body -> io -> optim -> synth -> likelihood -> smooth -> subject -> eval -> track -> experiment
 #   -> view (the page of `swarmcap view`; three.js only with SWARMCAP_WITH_VIEWER) -> viz (optional, SWARMCAP_WITH_OPENCV) -> exe
-foreach(_m util geometry camera body io optim synth likelihood smooth eval track experiment view)
+foreach(_m util geometry camera body io optim synth likelihood smooth subject eval track experiment view)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_m}/CMakeLists.txt)
     add_subdirectory(${_m})
   endif()

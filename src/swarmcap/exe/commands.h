@@ -26,5 +26,6 @@ void AddRenderCommand(CLI::App& app);  // always registered; works only with Ope
 void AddExperimentCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);  // always registered; works only with the viewer (three.js)
+void AddSubjectCommand(CLI::App& app);
 
 }  // namespace swarmcap::exe

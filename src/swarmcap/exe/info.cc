@@ -15,6 +15,7 @@
 #include "swarmcap/body/source_markers.h"
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/exe/commands.h"
+#include "swarmcap/exe/pipeline.h"
 #include "swarmcap/body/marker_set.h"
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/io/vsk.h"
@@ -119,17 +120,6 @@ nlohmann::ordered_json C3dInfo(const C3dData& c) {
   }
   j["events"] = events;
   return j;
-}
-
-// --markerset: a built-in name, a marker-set JSON or a VSK.
-MarkerSet LoadMarkerSetArg(const std::string& arg) {
-  const auto names = BuiltinMarkerSetNames();
-  if (std::find(names.begin(), names.end(), arg) != names.end()) return BuiltinMarkerSet(arg);
-  if (std::filesystem::exists(arg)) {
-    if (HasExtension(arg, ".vsk")) return ReadVsk(arg).markers;
-    return ReadMarkerSetJson(arg);
-  }
-  return BuiltinMarkerSet(arg);  // throws UsageError listing the names
 }
 
 nlohmann::ordered_json MarkerSetEntriesJson(const MarkerSet& set) {

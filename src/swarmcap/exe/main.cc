@@ -5,6 +5,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/util/error.h"
@@ -18,6 +19,10 @@ constexpr int kExitBadInput = 3;
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Ceres (the smoother, subject calibration) logs through glog: a solver
+  // step it retries is not the user's business; errors still show.
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  FLAGS_logtostderr = true;
   CLI::App app{
       "swarmcap: marker-based human motion capture from calibrated multi-view 2D "
       "marker detections (annealed PSO with search-space partitioning).\n"
@@ -36,6 +41,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddExperimentCommand(app);
   swarmcap::exe::AddExportCommand(app);
   swarmcap::exe::AddViewCommand(app);
+  swarmcap::exe::AddSubjectCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

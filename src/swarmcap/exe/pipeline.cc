@@ -11,12 +11,23 @@
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
+#include "swarmcap/io/vsk.h"
 #include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/progress.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap::exe {
+
+MarkerSet LoadMarkerSetArg(const std::string& arg) {
+  const auto names = BuiltinMarkerSetNames();
+  if (std::find(names.begin(), names.end(), arg) != names.end()) return BuiltinMarkerSet(arg);
+  if (std::filesystem::exists(arg)) {
+    if (ToLower(std::filesystem::path(arg).extension().string()) == ".vsk") return ReadVsk(arg).markers;
+    return ReadMarkerSetJson(arg);
+  }
+  return BuiltinMarkerSet(arg);  // throws UsageError listing the names
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "swarmcap/body/body_model.h"
+#include "swarmcap/body/marker_set.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/synth/synthesize.h"
 #include "swarmcap/track/track_output.h"
@@ -61,6 +62,10 @@ void PrintWarnings(const TakeWarnings& warnings);
 // --threads above the machine's cores: a warning on stderr (the range
 // 1..kMaxThreads itself is TrackerOptions::IsValid's).
 void WarnAboutThreads(int threads);
+
+// --markerset NAME|FILE: a built-in set name, a marker-set JSON or a Vicon
+// VSK. Throws UsageError for an unknown name (listing the known ones).
+MarkerSet LoadMarkerSetArg(const std::string& arg);
 
 double Median(std::vector<double> v);
 // The largest per-frame mean error (mm); NaN frames are skipped.

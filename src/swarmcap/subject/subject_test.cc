@@ -1,0 +1,200 @@
+#include "swarmcap/subject/subject.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/util/error.h"
+#include "tests/testing.h"
+
+namespace swarmcap {
+namespace {
+
+// A subject unlike the built-in one: longer legs, shorter arms, every
+// marker moved from the marker set's starting offset by up to 2 cm.
+Subject TrueSubject(const MarkerSet& set, uint32_t seed) {
+  Subject s = SubjectFromMarkerSet(set, "truth");
+  s.bone_scale.fill(1.0);
+  for (int k : {kLHipJoint, kRHipJoint}) s.bone_scale[k] = 1.05;
+  for (int k : {kLKneeJoint, kRKneeJoint, kLAnkleJoint, kRAnkleJoint}) s.bone_scale[k] = 1.12;
+  for (int k : {kLElbowJoint, kRElbowJoint, kLWristJoint, kRWristJoint}) s.bone_scale[k] = 0.92;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  for (SubjectMarker& m : s.markers) m.offset_m += Eigen::Vector3d(u(rng), u(rng), u(rng));
+  return s;
+}
+
+// A pose of a stepping, arm-swinging motion at time t (every joint moving);
+// `style` changes the motion.
+Eigen::VectorXd MotionPose(double t, int style) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
+  q[0] = 0.3 * t;
+  q[1] = 1.0 + 0.02 * std::sin(6 * t);
+  q[2] = 0.5;
+  q[3] = 0.4 + 0.3 * std::sin(t);  // yaw
+  for (int p = 6; p < kNumBodyParams; ++p) {
+    q[p] = 0.45 * std::sin((2.1 + 0.8 * style) * t + (0.7 + 0.3 * style) * p) * (p % 3 == 1 ? 0.5 : 1.0);
+  }
+  return q;
+}
+
+// A recording of the true subject, lab axes Z up, millimetres; `gap`
+// removes one marker for a stretch.
+C3dData Record(const Subject& truth, int num_frames, bool gap) {
+  const BodyModel model = SubjectBodyModel(truth);
+  C3dData c;
+  c.path = "synthetic.c3d";
+  c.rate_hz = 100.0;
+  c.units = "mm";
+  c.first_frame = 1;
+  c.num_frames = num_frames;
+  c.num_points = static_cast<int>(truth.markers.size());
+  for (const SubjectMarker& m : truth.markers) c.labels.push_back("Sub01:" + m.label);
+  c.descriptions.assign(c.num_points, "");
+  c.subjects = {"Sub01"};
+  c.AllocateSamples();
+  // lab = R^T world for Z up: world (x, y, z) -> lab (x, -z, y).
+  Eigen::Matrix3d world_from_lab;
+  world_from_lab << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  for (int f = 0; f < num_frames; ++f) {
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(truth, model, MotionPose(f / 100.0, 0));
+    for (int m = 0; m < c.num_points; ++m) {
+      if (gap && m == 3 && f >= 10 && f < 40) continue;
+      const size_t s = c.Index(f, m);
+      const Eigen::Vector3d lab = 1000.0 * (world_from_lab.transpose() * x.col(m));
+      for (int i = 0; i < 3; ++i) c.xyz[3 * s + i] = static_cast<float>(lab[i]);
+      c.residual[s] = 0.5f;
+      c.camera_mask[s] = 7;
+    }
+  }
+  return c;
+}
+
+TEST(SubjectTest, RecoversBonesAndMarkersOfASyntheticSubject) {
+  const MarkerSet set = BuiltinMarkerSet("plug-in-gait");
+  const Subject truth = TrueSubject(set, 3);
+  const C3dData rec = Record(truth, 150, /*gap=*/true);
+  SubjectCalibrationOptions o;
+  o.frame_begin = 1;
+  o.frame_end = 151;
+  o.max_frames = 40;
+  const Subject s = CalibrateSubject(rec, set, o);
+  EXPECT_EQ(s.name, "Sub01");
+  EXPECT_EQ(s.lab_up_axis, "+z");
+  EXPECT_EQ(s.frames_used, 40);
+  ASSERT_EQ(s.markers.size(), truth.markers.size());
+  EXPECT_LT(s.rms_mm, 1.0) << s.solver_report;
+  // The bones the markers pin down: thigh, shank, upper arm, forearm.
+  for (int k : {kLKneeJoint, kRKneeJoint, kLAnkleJoint, kRAnkleJoint, kLElbowJoint, kRElbowJoint, kLWristJoint,
+                kRWristJoint}) {
+    EXPECT_NEAR(s.bone_scale[k], truth.bone_scale[k], 0.03) << ModelJointName(k);
+  }
+  // The calibrated subject explains a motion it was not calibrated on (the
+  // true subject in other poses), started from the true pose; the
+  // built-in subject does not.
+  const BodyModel true_model = SubjectBodyModel(truth);
+  const Subject builtin = SubjectFromMarkerSet(set, "builtin");
+  double worst = 0, worst_builtin = 0;
+  for (int f = 0; f < 5; ++f) {
+    const Eigen::VectorXd q_true = MotionPose(0.37 * f, 1);
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(truth, true_model, q_true);
+    Eigen::VectorXd q = q_true;
+    worst = std::max(worst, FitSubjectPose(s, x, &q));
+    q = q_true;
+    worst_builtin = std::max(worst_builtin, FitSubjectPose(builtin, x, &q));
+  }
+  EXPECT_LT(worst, 2.0);
+  EXPECT_GT(worst_builtin, 5.0);
+  // The gap: marker 3 was recorded in fewer frames.
+  EXPECT_LT(s.markers[3].samples, s.markers[0].samples);
+}
+
+TEST(SubjectTest, PicksTheMarkerSetThatNamesTheLabels) {
+  const Subject truth = TrueSubject(BuiltinMarkerSet("cmu41"), 1);
+  const C3dData rec = Record(truth, 5, false);
+  EXPECT_EQ(BestBuiltinMarkerSet(rec).name, "cmu41");
+}
+
+TEST(SubjectTest, TooFewMatchingLabelsIsAnInputError) {
+  const Subject truth = TrueSubject(BuiltinMarkerSet("plug-in-gait"), 1);
+  C3dData rec = Record(truth, 5, false);
+  for (std::string& l : rec.labels) l = "Sub01:X" + StripSubjectPrefix(l);  // none in the set
+  try {
+    CalibrateSubject(rec, BuiltinMarkerSet("plug-in-gait"), {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("synthetic.c3d"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--markerset"), std::string::npos) << e.what();
+  }
+  SubjectCalibrationOptions o;
+  o.frame_begin = 3;
+  o.frame_end = 99;
+  EXPECT_THROW(CalibrateSubject(Record(truth, 5, false), BuiltinMarkerSet("plug-in-gait"), o), UsageError);
+}
+
+TEST(SubjectTest, JsonRoundTrip) {
+  Subject s = TrueSubject(BuiltinMarkerSet("plug-in-gait"), 2);
+  s.method = "calibrated";
+  s.lab_up_axis = "+z";
+  s.world_from_lab << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  s.frame_begin = 5;
+  s.frame_end = 245;
+  s.markers[0].rms_mm = 3.25;
+  const Subject r = ParseSubjectJson(SubjectToJson(s), "subject.json");
+  EXPECT_EQ(r.name, s.name);
+  EXPECT_EQ(r.frame_begin, 5);
+  EXPECT_EQ(r.lab_up_axis, "+z");
+  EXPECT_TRUE(r.world_from_lab.isApprox(s.world_from_lab));
+  ASSERT_EQ(r.markers.size(), s.markers.size());
+  for (size_t m = 0; m < s.markers.size(); ++m) {
+    EXPECT_EQ(r.markers[m].label, s.markers[m].label);
+    EXPECT_EQ(r.markers[m].joint, s.markers[m].joint);
+    EXPECT_LT((r.markers[m].offset_m - s.markers[m].offset_m).norm(), 1e-12);
+  }
+  for (int k = 1; k < kNumModelJoints; ++k) EXPECT_DOUBLE_EQ(r.bone_scale[k], s.bone_scale[k]);
+  EXPECT_DOUBLE_EQ(r.markers[0].rms_mm, 3.25);
+}
+
+TEST(SubjectTest, BadJsonNamesTheField) {
+  const std::string good = SubjectToJson(TrueSubject(BuiltinMarkerSet("plug-in-gait"), 2));
+  auto error_of = [](const std::string& text) {
+    try {
+      ParseSubjectJson(text, "s.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string bad = good;
+  bad.replace(bad.find("\"segment\": \"pelvis\""), 19, "\"segment\": \"tail\"");
+  EXPECT_NE(error_of(bad).find("markers[0].segment"), std::string::npos) << error_of(bad);
+  bad = good;
+  bad.replace(bad.find("swarmcap-subject"), 16, "swarmcap-takeXXX");
+  EXPECT_NE(error_of(bad).find("format"), std::string::npos);
+  EXPECT_NE(error_of("[1, 2]").find("s.json"), std::string::npos);
+  EXPECT_NE(error_of("{").find("s.json"), std::string::npos);
+}
+
+// The shared real recordings: every one calibrates from its first 2 s to a
+// few centimetres at most (skin markers slide; the 45-DOF model has no
+// spine, so trunk markers carry the most).
+TEST(SubjectTest, SharedRealRecordings) {
+  const std::string dir = testing::SharedMarkersDir();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data/markers not found";
+  for (const char* name : {"pycgm_walk_movement_trial.c3d", "cmu_s02_punch_t05.c3d", "nimble_squat.c3d"}) {
+    const C3dData data = ReadC3d(dir + "/" + name);
+    const Subject s = CalibrateSubject(data, BestBuiltinMarkerSet(data), {});
+    EXPECT_GE(s.markers.size(), 39u) << name;
+    EXPECT_LT(s.rms_mm, 25.0) << name << ": " << s.solver_report;
+    for (int k = 1; k < kNumModelJoints; ++k) {
+      EXPECT_GT(s.BoneLength(k), 0.03) << name << " " << ModelJointName(k);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace swarmcap
