@@ -51,6 +51,7 @@ struct Chain {
   std::array<std::array<int, 3>, kNumModelJoints> order{};
   std::array<std::vector<int>, kNumModelJoints> path;  // root ... joint
   std::array<Eigen::Matrix3d, kNumModelJoints> rest_rotation;  // Euler frame at the rest pose
+  std::array<bool, kNumModelJoints> root_child{};  // the bone is a free 3-D offset in the root's frame
 
   explicit Chain(const BodyModel& model) {
     for (int k = 0; k < kNumModelJoints; ++k) {
@@ -58,6 +59,7 @@ struct Chain {
       pre[k] = k == 0 ? Eigen::Matrix3d::Identity() : model.euler_pre(k);
       offset[k] = k == 0 ? Eigen::Vector3d::Zero() : model.euler_offset(k);
       order[k] = model.axis_order(k);
+      root_child[k] = k > 0 && model.parent(k) == kRootJoint;
       for (int j = k; j >= 0; j = model.parent(j)) path[k].insert(path[k].begin(), j);
     }
     BodyData data(model);
@@ -66,6 +68,21 @@ struct Chain {
     ForwardKinematics(model, q, &data);
     for (int k = 0; k < kNumModelJoints; ++k) rest_rotation[k] = data.joint_rotation[k];
   }
+};
+
+// The bones' parameters: a bone from the root (hips, shoulders, neck: where
+// the joint centre sits in the pelvis and trunk) is a free 3-D offset in the
+// root's frame; a limb bone is a scale of the built-in bone.
+struct BoneParams {
+  std::array<double, kNumScaledBones> scale;
+  std::array<Eigen::Vector3d, kNumModelJoints> offset;
+  explicit BoneParams(const Chain& c) {
+    scale.fill(1.0);
+    for (int k = 0; k < kNumModelJoints; ++k) offset[k] = c.offset[k];
+  }
+  double* Block(const Chain& c, int k) { return c.root_child[k] ? offset[k].data() : &scale[k - 1]; }
+  const double* Block(const Chain& c, int k) const { return c.root_child[k] ? offset[k].data() : &scale[k - 1]; }
+  static int BlockSize(const Chain& c, int k) { return c.root_child[k] ? 3 : 1; }
 };
 
 template <typename T>
@@ -81,23 +98,47 @@ void RotateColumns(Eigen::Matrix<T, 3, 3>& m, int axis, const T& angle) {
   m.col(k) = c * ck - s * cj;
 }
 
-// World frame (Euler frame rotation and origin) of `joint` for pose q and
-// bone scales (scales[k - 1] for bone k).
+// World frame (Euler frame rotation and origin) of `joint` from its chain's
+// blocks: params[0] the root's 6 pose values, params[i] (1 <= i <= L) the 3
+// angles of path[i], params[L + i] the bone of path[i] (BoneParams).
 template <typename T>
-void JointFrame(const Chain& c, int joint, const T* q, const T* scales, Eigen::Matrix<T, 3, 3>* rot,
+void ChainFrame(const Chain& c, int joint, T const* const* params, Eigen::Matrix<T, 3, 3>* rot,
                 Eigen::Matrix<T, 3, 1>* origin) {
+  const std::vector<int>& path = c.path[joint];
+  const int len = static_cast<int>(path.size()) - 1;
+  const T* root = params[0];
   Eigen::Matrix<T, 3, 3> m = Eigen::Matrix<T, 3, 3>::Identity();
-  Eigen::Matrix<T, 3, 1> o(q[0], q[1], q[2]);
-  for (int f = 0; f < 3; ++f) RotateColumns(m, c.order[0][f], q[3 + f]);
-  for (size_t i = 1; i < c.path[joint].size(); ++i) {
-    const int k = c.path[joint][i];
-    o += m * (c.offset[k].cast<T>() * scales[k - 1]);
+  Eigen::Matrix<T, 3, 1> o(root[0], root[1], root[2]);
+  for (int f = 0; f < 3; ++f) RotateColumns(m, c.order[0][f], root[3 + f]);
+  for (int i = 1; i <= len; ++i) {
+    const int k = path[i];
+    const T* bone = params[len + i];
+    if (c.root_child[k]) {
+      o += m * Eigen::Matrix<T, 3, 1>(bone[0], bone[1], bone[2]);
+    } else {
+      o += m * (c.offset[k].cast<T>() * bone[0]);
+    }
     m = (m * c.pre[k].cast<T>()).eval();
-    const T* a = q + FirstParam(k);
-    for (int f = 0; f < 3; ++f) RotateColumns(m, c.order[k][f], a[f]);
+    for (int f = 0; f < 3; ++f) RotateColumns(m, c.order[k][f], params[i][f]);
   }
   *rot = m;
   *origin = o;
+}
+
+// The chain's blocks of pose q and bones (the layout of ChainFrame).
+std::vector<double*> ChainBlocks(const Chain& c, int joint, double* q, BoneParams* bones) {
+  const std::vector<int>& path = c.path[joint];
+  std::vector<double*> blocks{q};
+  for (size_t i = 1; i < path.size(); ++i) blocks.push_back(q + FirstParam(path[i]));
+  for (size_t i = 1; i < path.size(); ++i) blocks.push_back(bones->Block(c, path[i]));
+  return blocks;
+}
+
+// Joint frame for doubles.
+void JointFrame(const Chain& c, int joint, const double* q, const BoneParams& bones, Eigen::Matrix3d* rot,
+                Eigen::Vector3d* origin) {
+  std::vector<double*> blocks = ChainBlocks(c, joint, const_cast<double*>(q), const_cast<BoneParams*>(&bones));
+  ChainFrame<double>(c, joint, blocks.data(), rot, origin);
 }
 
 // One recorded marker sample: model marker (offset in its joint's Euler
@@ -111,18 +152,10 @@ struct ChainResidual {
   Eigen::Vector3d measured;
   template <typename T>
   bool operator()(T const* const* params, T* r) const {
-    const std::vector<int>& path = chain->path[joint];
-    const int len = static_cast<int>(path.size()) - 1;
-    const T* root = params[0];
-    Eigen::Matrix<T, 3, 3> m = Eigen::Matrix<T, 3, 3>::Identity();
-    Eigen::Matrix<T, 3, 1> o(root[0], root[1], root[2]);
-    for (int f = 0; f < 3; ++f) RotateColumns(m, chain->order[0][f], root[3 + f]);
-    for (int i = 1; i <= len; ++i) {
-      const int k = path[i];
-      o += m * (chain->offset[k].cast<T>() * params[len + i][0]);
-      m = (m * chain->pre[k].cast<T>()).eval();
-      for (int f = 0; f < 3; ++f) RotateColumns(m, chain->order[k][f], params[i][f]);
-    }
+    const int len = static_cast<int>(chain->path[joint].size()) - 1;
+    Eigen::Matrix<T, 3, 3> m;
+    Eigen::Matrix<T, 3, 1> o;
+    ChainFrame(*chain, joint, params, &m, &o);
     const Eigen::Matrix<T, 3, 1> x = m * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(params[2 * len + 1]) + o;
     for (int i = 0; i < 3; ++i) r[i] = x[i] - T(measured[i]);
     return true;
@@ -130,33 +163,34 @@ struct ChainResidual {
 };
 
 // Adds one sample's residual over its chain's blocks of pose q (45 values),
-// scales (kNumScaledBones) and offset (3).
+// bones and the marker's offset (3).
 void AddMarkerResidual(ceres::Problem* problem, const Chain& chain, int joint, const Eigen::Vector3d& measured,
-                       ceres::LossFunction* loss, double* q, double* scales, double* offset) {
+                       ceres::LossFunction* loss, double* q, BoneParams* bones, double* offset) {
   auto* cost = new ceres::DynamicAutoDiffCostFunction<ChainResidual, 8>(new ChainResidual{&chain, joint, measured});
   const std::vector<int>& path = chain.path[joint];
-  std::vector<double*> blocks{q};
+  std::vector<double*> blocks = ChainBlocks(chain, joint, q, bones);
   cost->AddParameterBlock(6);
-  for (size_t i = 1; i < path.size(); ++i) {
-    blocks.push_back(q + FirstParam(path[i]));
-    cost->AddParameterBlock(3);
-  }
-  for (size_t i = 1; i < path.size(); ++i) {
-    blocks.push_back(scales + path[i] - 1);
-    cost->AddParameterBlock(1);
-  }
+  for (size_t i = 1; i < path.size(); ++i) cost->AddParameterBlock(3);
+  for (size_t i = 1; i < path.size(); ++i) cost->AddParameterBlock(BoneParams::BlockSize(chain, path[i]));
   blocks.push_back(offset);
   cost->AddParameterBlock(3);
   cost->SetNumResiduals(3);
   problem->AddResidualBlock(cost, loss, blocks);
 }
 
+// Holds every bone block of the problem constant.
+void HoldBones(const Chain& chain, BoneParams* bones, ceres::Problem* problem) {
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    if (problem->HasParameterBlock(bones->Block(chain, k))) problem->SetParameterBlockConstant(bones->Block(chain, k));
+  }
+}
+
 // The model marker for pose q, scales and offset (doubles).
-Eigen::Vector3d ModelMarker(const Chain& chain, int joint, const double* q, const double* scales,
+Eigen::Vector3d ModelMarker(const Chain& chain, int joint, const double* q, const BoneParams& bones,
                             const Eigen::Vector3d& offset) {
   Eigen::Matrix3d r;
   Eigen::Vector3d o;
-  JointFrame(chain, joint, q, scales, &r, &o);
+  JointFrame(chain, joint, q, bones, &r, &o);
   return r * offset + o;
 }
 
@@ -260,14 +294,24 @@ int Subject::FindMarker(const std::string& label) const {
 
 double Subject::BoneLength(int joint) const {
   SWARMCAP_CHECK(joint >= 1 && joint < kNumModelJoints);
-  return bone_scale[joint] * BuiltinModel().euler_offset(joint).norm();
+  return bone_offset[joint].norm();
 }
 
 Skeleton SubjectSkeleton(const Subject& subject) {
   Skeleton skeleton = BuiltinSkeleton();
   const BodyModel& model = BuiltinModel();
+  // The built-in skeleton's joints between two model joints are locked at
+  // rest (identity), so a model bone is the sum of their OFFSETs.
   for (int k = 1; k < kNumModelJoints; ++k) {
     const int stop = model.source_joint(model.parent(k));
+    if (model.parent(k) == kRootJoint) {
+      Eigen::Vector3d others = Eigen::Vector3d::Zero();
+      for (int j = skeleton.joints[model.source_joint(k)].parent; j >= 0 && j != stop; j = skeleton.joints[j].parent) {
+        others += skeleton.joints[j].offset;
+      }
+      skeleton.joints[model.source_joint(k)].offset = subject.bone_offset[k] - others;
+      continue;
+    }
     for (int j = model.source_joint(k); j >= 0 && j != stop; j = skeleton.joints[j].parent) {
       skeleton.joints[j].offset *= subject.bone_scale[k];
     }
@@ -302,6 +346,7 @@ Subject SubjectFromMarkerSet(const MarkerSet& markers, const std::string& name) 
   s.marker_set = markers.name;
   s.method = "imported";
   s.bone_scale.fill(1.0);
+  for (int k = 1; k < kNumModelJoints; ++k) s.bone_offset[k] = BuiltinModel().euler_offset(k);
   for (const MarkerSetEntry& e : markers.markers) {
     const int joint = ModelJointIndex(e.segment);
     if (joint < 0) {
@@ -331,7 +376,8 @@ Eigen::Matrix3Xd SubjectMarkerPositions(const Subject& subject, const BodyModel&
   return out;
 }
 
-Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const SubjectCalibrationOptions& options) {
+Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const SubjectCalibrationOptions& options,
+                         std::vector<std::pair<int, Eigen::VectorXd>>* poses_out) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   const double mpu = data.MetresPerUnit();
@@ -362,6 +408,7 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
   subject.frame_begin = begin;
   subject.frame_end = end;
   subject.bone_scale.fill(1.0);
+  for (int k = 1; k < kNumModelJoints; ++k) subject.bone_offset[k] = BuiltinModel().euler_offset(k);
   subject.name = data.subjects.empty() ? "" : data.subjects.front();
   const std::vector<C3dPointKind> kinds = ClassifyPoints(data);
   std::vector<int> point_of_marker;
@@ -434,8 +481,7 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
   for (int i = 0; i < num_markers; ++i) {
     offsets[i] = chain.rest_rotation[subject.markers[i].joint].transpose() * start_offset[i];
   }
-  std::array<double, kNumScaledBones> scales;
-  scales.fill(1.0);
+  BoneParams bones(chain);
   std::vector<Eigen::VectorXd> poses(num_frames, Eigen::VectorXd::Zero(kNumBodyParams));
 
   // Rest-pose marker positions (root at the origin) for the rigid start.
@@ -445,7 +491,7 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
     for (int i = 0; i < num_markers; ++i) {
       Eigen::Matrix3d r;
       Eigen::Vector3d o;
-      JointFrame(chain, subject.markers[i].joint, q0.data(), scales.data(), &r, &o);
+      JointFrame(chain, subject.markers[i].joint, q0.data(), bones, &r, &o);
       rest.col(i) = r * offsets[i] + o;
     }
   }
@@ -487,13 +533,11 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(po);
     for (const Sample* s : fs) {
-      AddMarkerResidual(&problem, chain, subject.markers[s->marker].joint, s->x, &huber, poses[fi].data(),
-                        scales.data(), offsets[s->marker].data());
+      AddMarkerResidual(&problem, chain, subject.markers[s->marker].joint, s->x, &huber, poses[fi].data(), &bones,
+                        offsets[s->marker].data());
       problem.SetParameterBlockConstant(offsets[s->marker].data());
     }
-    for (int b = 0; b < kNumScaledBones; ++b) {
-      if (problem.HasParameterBlock(scales.data() + b)) problem.SetParameterBlockConstant(scales.data() + b);
-    }
+    HoldBones(chain, &bones, &problem);
     ceres::Solver::Summary summary;
     ceres::Solve(SolverOptions(100), &problem, &summary);
   }
@@ -504,8 +548,8 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(po);
     for (const Sample& s : samples) {
-      AddMarkerResidual(&problem, chain, subject.markers[s.marker].joint, s.x, &huber, poses[s.frame].data(),
-                        scales.data(), offsets[s.marker].data());
+      AddMarkerResidual(&problem, chain, subject.markers[s.marker].joint, s.x, &huber, poses[s.frame].data(), &bones,
+                        offsets[s.marker].data());
     }
     // Priors, weighted as if each were one more frame's worth of evidence
     // spread over the frames (so that their pull does not fade with more frames).
@@ -517,13 +561,20 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
                                    new OffsetPrior{start, w * options.robust_m / options.offset_prior_m}),
                                nullptr, offsets[i].data());
     }
-    for (int b = 0; b < kNumScaledBones; ++b) {
-      if (!problem.HasParameterBlock(scales.data() + b)) continue;  // no marker below that bone
+    for (int k = 1; k < kNumModelJoints; ++k) {
+      double* block = bones.Block(chain, k);
+      if (!problem.HasParameterBlock(block)) continue;  // no marker below that bone
+      if (chain.root_child[k]) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPrior, 3, 3>(new OffsetPrior{
+                                     chain.offset[k], w * options.robust_m / (options.scale_prior * chain.offset[k].norm())}),
+                                 nullptr, block);
+        continue;
+      }
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(
                                    new ScalePrior{w * options.robust_m / options.scale_prior}),
-                               nullptr, scales.data() + b);
-      problem.SetParameterLowerBound(scales.data() + b, 0, 0.5);
-      problem.SetParameterUpperBound(scales.data() + b, 0, 2.0);
+                               nullptr, block);
+      problem.SetParameterLowerBound(block, 0, 0.5);
+      problem.SetParameterUpperBound(block, 0, 2.0);
     }
     ceres::Solver::Summary summary;
     ceres::Solve(SolverOptions(options.max_iterations), &problem, &summary);
@@ -536,7 +587,7 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
   double total2 = 0;
   for (const Sample& s : samples) {
     const double d2 =
-        (ModelMarker(chain, subject.markers[s.marker].joint, poses[s.frame].data(), scales.data(), offsets[s.marker]) -
+        (ModelMarker(chain, subject.markers[s.marker].joint, poses[s.frame].data(), bones, offsets[s.marker]) -
          s.x)
             .squaredNorm();
     sum2[s.marker] += d2;
@@ -549,8 +600,15 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
     m.offset_m = chain.rest_rotation[m.joint] * offsets[i];
   }
   subject.rms_mm = samples.empty() ? 0.0 : 1000.0 * std::sqrt(total2 / static_cast<double>(samples.size()));
-  for (int k = 1; k < kNumModelJoints; ++k) subject.bone_scale[k] = scales[k - 1];
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    subject.bone_offset[k] = chain.root_child[k] ? bones.offset[k] : Eigen::Vector3d(bones.scale[k - 1] * chain.offset[k]);
+    subject.bone_scale[k] = subject.bone_offset[k].norm() / chain.offset[k].norm();
+  }
   subject.bone_scale[0] = 1.0;
+  if (poses_out) {
+    poses_out->clear();
+    for (int fi = 0; fi < num_frames; ++fi) poses_out->emplace_back(data.first_frame + frames[fi], poses[fi]);
+  }
   return subject;
 }
 
@@ -558,8 +616,14 @@ double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, 
   SWARMCAP_CHECK(measured.cols() == static_cast<Eigen::Index>(subject.markers.size()));
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   const Chain chain(BuiltinModel());
-  std::array<double, kNumScaledBones> scales;
-  for (int k = 1; k < kNumModelJoints; ++k) scales[k - 1] = subject.bone_scale[k];
+  BoneParams bones(chain);
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    if (chain.root_child[k]) {
+      bones.offset[k] = subject.bone_offset[k];
+    } else {
+      bones.scale[k - 1] = subject.bone_scale[k];
+    }
+  }
   std::vector<Eigen::Vector3d> offsets(subject.markers.size());
   ceres::HuberLoss huber(0.01);
   ceres::Problem::Options po;
@@ -570,21 +634,19 @@ double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, 
     const int k = subject.markers[i].joint;
     offsets[i] = chain.rest_rotation[k].transpose() * subject.markers[i].offset_m;
     if (!measured.col(static_cast<Eigen::Index>(i)).allFinite()) continue;
-    AddMarkerResidual(&problem, chain, k, measured.col(static_cast<Eigen::Index>(i)), &huber, q->data(), scales.data(),
+    AddMarkerResidual(&problem, chain, k, measured.col(static_cast<Eigen::Index>(i)), &huber, q->data(), &bones,
                       offsets[i].data());
     problem.SetParameterBlockConstant(offsets[i].data());
     ++n;
   }
   if (n == 0) return std::numeric_limits<double>::quiet_NaN();
-  for (int b = 0; b < kNumScaledBones; ++b) {
-    if (problem.HasParameterBlock(scales.data() + b)) problem.SetParameterBlockConstant(scales.data() + b);
-  }
+  HoldBones(chain, &bones, &problem);
   ceres::Solver::Summary summary;
   ceres::Solve(SolverOptions(100), &problem, &summary);
   double sum2 = 0;
   for (size_t i = 0; i < subject.markers.size(); ++i) {
     if (!measured.col(static_cast<Eigen::Index>(i)).allFinite()) continue;
-    sum2 += (ModelMarker(chain, subject.markers[i].joint, q->data(), scales.data(), offsets[i]) -
+    sum2 += (ModelMarker(chain, subject.markers[i].joint, q->data(), bones, offsets[i]) -
              measured.col(static_cast<Eigen::Index>(i)))
                 .squaredNorm();
   }
@@ -610,7 +672,8 @@ std::string SubjectToJson(const Subject& s) {
     bones.push_back({{"joint", std::string(ModelJointName(k))},
                      {"parent", std::string(ModelJointName(BuiltinModel().parent(k)))},
                      {"scale", s.bone_scale[k]},
-                     {"length_m", s.BoneLength(k)}});
+                     {"length_m", s.BoneLength(k)},
+                     {"offset", {s.bone_offset[k].x(), s.bone_offset[k].y(), s.bone_offset[k].z()}}});
   }
   j["bones"] = bones;
   nlohmann::ordered_json markers = nlohmann::ordered_json::array();
@@ -678,6 +741,7 @@ Subject ParseSubjectJson(const std::string& text, const std::string& file) {
     }
   }
   s.bone_scale.fill(1.0);
+  for (int k = 1; k < kNumModelJoints; ++k) s.bone_offset[k] = BuiltinModel().euler_offset(k);
   if (!j.contains("bones") || !j["bones"].is_array()) throw fail("bones", "expected an array");
   std::set<int> seen;
   for (size_t i = 0; i < j["bones"].size(); ++i) {
@@ -689,6 +753,18 @@ Subject ParseSubjectJson(const std::string& text, const std::string& file) {
     if (!seen.insert(k).second) throw fail(field + ".joint", "given twice");
     if (!b.contains("scale")) throw fail(field + ".scale", "missing");
     s.bone_scale[k] = number(b["scale"], field + ".scale", 0.2, 5.0);
+    const Eigen::Vector3d& builtin = BuiltinModel().euler_offset(k);
+    s.bone_offset[k] = s.bone_scale[k] * builtin;
+    if (b.contains("offset")) {
+      if (!b["offset"].is_array() || b["offset"].size() != 3) throw fail(field + ".offset", "expected [x, y, z] in metres");
+      Eigen::Vector3d v;
+      for (int c = 0; c < 3; ++c) v[c] = number(b["offset"][c], field + ".offset", -2.0, 2.0);
+      if (BuiltinModel().parent(k) == kRootJoint) {
+        s.bone_offset[k] = v;
+      } else if ((v - s.bone_offset[k]).norm() > 1e-6 + 1e-6 * v.norm()) {
+        throw fail(field + ".offset", "a limb bone is its scale times the built-in bone; offset and scale disagree");
+      }
+    }
   }
   if (!j.contains("markers") || !j["markers"].is_array()) throw fail("markers", "expected an array");
   for (size_t i = 0; i < j["markers"].size(); ++i) {

@@ -24,6 +24,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -70,7 +71,13 @@ struct Subject {
   int frames_used = 0;
   Eigen::Matrix3d world_from_lab = Eigen::Matrix3d::Identity();  // lab axes -> model axes (Y up)
   std::string lab_up_axis = "+y";
-  std::array<double, kNumModelJoints> bone_scale{};  // [0] unused (1)
+  std::array<double, kNumModelJoints> bone_scale{};  // [0] unused (1); |bone_offset| / built-in bone
+  // Bone k (k >= 1) from its model parent's joint, metres, in the parent's
+  // Euler frame (for the bones from the root, the hips, shoulders and neck,
+  // that is the body-aligned rest frame). The bones from the root are free
+  // 3-D offsets (where the hip and shoulder centres sit); the others are
+  // the built-in bone times bone_scale.
+  std::array<Eigen::Vector3d, kNumModelJoints> bone_offset{};
   std::vector<SubjectMarker> markers;
   std::vector<std::string> unmatched_labels;  // labelled trajectories the marker set does not name
   double rms_mm = 0.0;                        // over every marker sample used
@@ -96,7 +103,10 @@ MarkerSet BestBuiltinMarkerSet(const C3dData& data);
 // Calibrates a subject from a labelled recording. Throws UsageError for
 // frames outside the file and InputError when too few labels match the
 // marker set (naming the file).
-Subject CalibrateSubject(const C3dData& data, const MarkerSet& markers, const SubjectCalibrationOptions& options);
+// With `poses`, also the solved pose of every frame used: (the file's frame
+// number, q).
+Subject CalibrateSubject(const C3dData& data, const MarkerSet& markers, const SubjectCalibrationOptions& options,
+                         std::vector<std::pair<int, Eigen::VectorXd>>* poses = nullptr);
 
 // A subject straight from a marker set (e.g. a Vicon VSK): the template's
 // offsets, built-in bone lengths.

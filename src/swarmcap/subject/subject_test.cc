@@ -3,7 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <random>
 #include <string>
 
@@ -19,9 +24,18 @@ namespace {
 Subject TrueSubject(const MarkerSet& set, uint32_t seed) {
   Subject s = SubjectFromMarkerSet(set, "truth");
   s.bone_scale.fill(1.0);
-  for (int k : {kLHipJoint, kRHipJoint}) s.bone_scale[k] = 1.05;
   for (int k : {kLKneeJoint, kRKneeJoint, kLAnkleJoint, kRAnkleJoint}) s.bone_scale[k] = 1.12;
   for (int k : {kLElbowJoint, kRElbowJoint, kLWristJoint, kRWristJoint}) s.bone_scale[k] = 0.92;
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    if (k == kLHipJoint || k == kRHipJoint || k == kLShoulderJoint || k == kRShoulderJoint || k == kNeckJoint) {
+      continue;  // bones from the root: free offsets, below
+    }
+    s.bone_offset[k] *= s.bone_scale[k];
+  }
+  // The hip centres a little wider, lower and further back than the built-in ones.
+  s.bone_offset[kLHipJoint] += Eigen::Vector3d(0.015, -0.02, -0.01);
+  s.bone_offset[kRHipJoint] += Eigen::Vector3d(-0.015, -0.02, -0.01);
+  for (int k : {kLHipJoint, kRHipJoint}) s.bone_scale[k] = s.bone_offset[k].norm() / SubjectFromMarkerSet(set, "").bone_offset[k].norm();
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.02, 0.02);
   for (SubjectMarker& m : s.markers) m.offset_m += Eigen::Vector3d(u(rng), u(rng), u(rng));
@@ -81,17 +95,22 @@ TEST(SubjectTest, RecoversBonesAndMarkersOfASyntheticSubject) {
   SubjectCalibrationOptions o;
   o.frame_begin = 1;
   o.frame_end = 151;
-  o.max_frames = 40;
+  o.max_frames = 60;
+  o.scale_prior = 1.0;  // exact data: let the data place the bones
   const Subject s = CalibrateSubject(rec, set, o);
   EXPECT_EQ(s.name, "Sub01");
   EXPECT_EQ(s.lab_up_axis, "+z");
-  EXPECT_EQ(s.frames_used, 40);
+  EXPECT_EQ(s.frames_used, 60);
   ASSERT_EQ(s.markers.size(), truth.markers.size());
   EXPECT_LT(s.rms_mm, 1.0) << s.solver_report;
-  // The bones the markers pin down: thigh, shank, upper arm, forearm.
-  for (int k : {kLKneeJoint, kRKneeJoint, kLAnkleJoint, kRAnkleJoint, kLElbowJoint, kRElbowJoint, kLWristJoint,
-                kRWristJoint}) {
+  // The bones the markers pin down: thigh, shank, upper arm, and where the
+  // hip centres sit in the pelvis. (Not the forearm: with one marker on the
+  // hand the wrist centre is not observable, only its prior places it.)
+  for (int k : {kLKneeJoint, kRKneeJoint, kLAnkleJoint, kRAnkleJoint, kLElbowJoint, kRElbowJoint}) {
     EXPECT_NEAR(s.bone_scale[k], truth.bone_scale[k], 0.03) << ModelJointName(k);
+  }
+  for (int k : {kLHipJoint, kRHipJoint}) {
+    EXPECT_LT(1000.0 * (s.bone_offset[k] - truth.bone_offset[k]).norm(), 10.0) << ModelJointName(k) << " " << s.solver_report;
   }
   // The calibrated subject explains a motion it was not calibrated on (the
   // true subject in other poses), started from the true pose; the
@@ -194,6 +213,74 @@ TEST(SubjectTest, SharedRealRecordings) {
       EXPECT_GT(s.BoneLength(k), 0.03) << name << " " << ModelJointName(k);
     }
   }
+}
+
+// The walk's joint centres against Vicon's Plug-in Gait model outputs in the
+// same file (segment origins: femur = knee, tibia = ankle, humerus = elbow,
+// radius = wrist, clavicle = shoulder), every 4th frame of the whole trial
+// tracked by fitting the subject calibrated on its first 2 s. Prints the
+// mean and 95th percentile distance per joint (mm).
+TEST(SubjectTest, WalkJointCentresAgainstViconPlugInGait) {
+  const std::string dir = testing::SharedMarkersDir();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data/markers not found";
+  const C3dData data = ReadC3d(dir + "/pycgm_walk_movement_trial.c3d");
+  std::vector<std::pair<int, Eigen::VectorXd>> poses;
+  const Subject s = CalibrateSubject(data, BestBuiltinMarkerSet(data), {}, &poses);
+  const BodyModel model = SubjectBodyModel(s);
+  BodyData body(model);
+  auto point = [&](const std::string& label) {
+    for (int p = 0; p < data.num_points; ++p) {
+      if (StripSubjectPrefix(data.labels[p]) == label) return p;
+    }
+    return -1;
+  };
+  std::vector<int> subject_points;
+  for (const SubjectMarker& m : s.markers) subject_points.push_back(point(m.label));
+  const std::vector<std::pair<std::string, int>> joints = {
+      {"LFEO", kLKneeJoint},  {"RFEO", kRKneeJoint},  {"LTIO", kLAnkleJoint},   {"RTIO", kRAnkleJoint},
+      {"LHUO", kLElbowJoint}, {"RHUO", kRElbowJoint}, {"LRAO", kLWristJoint},   {"RRAO", kRWristJoint},
+      {"LCLO", kLShoulderJoint}, {"RCLO", kRShoulderJoint}};
+  std::map<std::string, std::vector<double>> dist;
+  Eigen::VectorXd q = poses.front().second;
+  double worst_fit = 0;
+  for (int f = 0; f < data.num_frames; f += 4) {
+    Eigen::Matrix3Xd measured(3, s.markers.size());
+    for (size_t m = 0; m < s.markers.size(); ++m) {
+      const int p = subject_points[m];
+      if (p < 0 || data.Missing(f, p)) {
+        measured.col(m).setConstant(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
+      const size_t i = data.Index(f, p);
+      measured.col(m) = s.world_from_lab * (0.001 * Eigen::Vector3d(data.xyz[3 * i], data.xyz[3 * i + 1], data.xyz[3 * i + 2]));
+    }
+    worst_fit = std::max(worst_fit, FitSubjectPose(s, measured, &q));
+    ForwardKinematics(model, q, &body);
+    for (const auto& [label, joint] : joints) {
+      const int p = point(label);
+      ASSERT_GE(p, 0) << label;
+      if (data.Missing(f, p)) continue;
+      const size_t i = data.Index(f, p);
+      const Eigen::Vector3d vicon = s.world_from_lab * (0.001 * Eigen::Vector3d(data.xyz[3 * i], data.xyz[3 * i + 1], data.xyz[3 * i + 2]));
+      dist[label].push_back(1000.0 * (body.joint_origin[joint] - vicon).norm());
+      if (std::getenv("SWARMCAP_DEBUG_JC")) {
+        const Eigen::Vector3d d = 1000.0 * body.joint_rotation[model.parent(joint)].transpose() * (body.joint_origin[joint] - vicon);
+        std::printf("%s %d local diff %.1f %.1f %.1f\n", label.c_str(), f, d.x(), d.y(), d.z());
+      }
+    }
+  }
+  std::printf("walk joint centres vs Vicon Plug-in Gait (mm, every 4th frame, subject from the first 2 s; worst frame "
+              "fit rms %.1f mm):\n", worst_fit);
+  for (const auto& [label, d] : dist) {
+    std::vector<double> v = d;
+    std::sort(v.begin(), v.end());
+    double mean = 0;
+    for (double x : v) mean += x / v.size();
+    std::printf("  %s mean %.1f p95 %.1f (%zu frames)\n", label.c_str(), mean, v[static_cast<size_t>(0.95 * (v.size() - 1))],
+                v.size());
+    EXPECT_LT(mean, 100.0) << label;
+  }
+  EXPECT_LT(worst_fit, 30.0);
 }
 
 }  // namespace
