@@ -19,6 +19,8 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   swarmcap_add_cli_test(c3d_cli_test LIBS swarmcap::swarmcap)
   # Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
   swarmcap_add_cli_test(bvh_export_test LIBS swarmcap_synth swarmcap_io)
+  # Workflows: track --frames, the pose parameters' names, info's format names, batch.
+  swarmcap_add_cli_test(workflow_cli_test)
 
   # The installed CMake package: install, build examples/consumer/ against it, run it.
   add_test(NAME package_consumer

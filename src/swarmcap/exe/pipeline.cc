@@ -170,7 +170,7 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
 
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
                           const TrackerOptions& options, const std::string& mapping_path, bool quiet,
-                          const SmootherOptions& smoother, const OutputRule& rule) {
+                          const SmootherOptions& smoother, const OutputRule& rule, const FrameRange& frames) {
   // A bar on a terminal; a line every 5 s with the time left otherwise
   // (a log, a batch job); nothing with --quiet.
   TrackProgress progress;
@@ -180,7 +180,7 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
   }
   // The take's warnings come before the progress bar: TrackTakeToFolder
   // reports them through its result, so read them first here.
-  TrackReport report = TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress, smoother, rule);
+  TrackReport report = TrackTakeToFolder(take_dir, out_dir, options, mapping_path, progress, smoother, rule, frames);
   PrintWarnings(report.warnings);
   return report;
 }

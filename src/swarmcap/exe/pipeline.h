@@ -53,7 +53,8 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
 // line each.
 TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_dir,
                           const TrackerOptions& options, const std::string& mapping_path, bool quiet,
-                          const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"});
+                          const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"},
+                          const FrameRange& frames = {});
 
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);

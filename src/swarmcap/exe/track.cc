@@ -11,6 +11,7 @@
 
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/exe/pipeline.h"
+#include "swarmcap/synth/synthesize.h"
 #include "swarmcap/track/presets.h"
 #include "swarmcap/util/error.h"
 
@@ -55,7 +56,7 @@ void WarnAboutQuality(const TrackReport& r) {
 
 void AddTrackCommand(CLI::App& app) {
   struct Args {
-    std::string take, out, mapping;
+    std::string take, out, mapping, frames;
     std::string smooth = "offline";
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
@@ -73,6 +74,10 @@ void AddTrackCommand(CLI::App& app) {
                "markers.csv, motion.bvh, frames.csv and summary.json");
   cmd->add_option("--take", a->take, "take folder")->required();
   cmd->add_option("--out", a->out, "output folder")->required();
+  cmd->add_option("--frames", a->frames,
+                  "track only frames A:B of the take (0-based, B exclusive; either side may be empty): "
+                  "initialised at frame A, outputs keep the take's frame numbers")
+      ->type_name("A:B");
   cmd->add_option("--algorithm", o.algorithm,
                   "apso (the paper's annealed PSO, six stages), classic-pso (six stages), or over all 45 "
                   "parameters at once: pso (annealed), pf (particle filter), apf (annealed particle filter), "
@@ -194,8 +199,10 @@ void AddTrackCommand(CLI::App& app) {
     WarnAboutThreads(opt.threads);
     SmootherOptions smooth = TrackSmootherOptions(opt, a->smooth);
     if (a->paper && smooth_option->count() == 0) smooth.mode = SmoothMode::kOff;  // the paper's output as it was
-    const TrackReport r =
-        TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth, OutputRule{"track", a->force, {}});
+    FrameRange frames;
+    ParseFrameRange(a->frames, &frames.begin, &frames.end);
+    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth,
+                                        OutputRule{"track", a->force, {}}, frames);
     WarnAboutQuality(r);
     const int lost = r.summary["quality"]["counts"]["lost"].get<int>();
     if (a->json) {
@@ -203,9 +210,13 @@ void AddTrackCommand(CLI::App& app) {
       if (a->strict && lost > 0) throw CommandExit{kExitLost};
       return;
     }
-    fmt::print("tracked {}: {} frames, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
+    const nlohmann::json& fr = r.summary["frame_range"];
+    const std::string range = fr["begin"].get<int>() == 0 && fr["end"] == fr["take_frames"]
+                                  ? std::string()
+                                  : fmt::format(" ({}:{})", fr["begin"].get<int>(), fr["end"].get<int>());
+    fmt::print("tracked {}: {} frames{}, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
                "per frame\n",
-               a->take, r.result.frames.size(), opt.algorithm, opt.likelihood.type, opt.config, opt.seed,
+               a->take, r.result.frames.size(), range, opt.algorithm, opt.likelihood.type, opt.config, opt.seed,
                r.summary["median_ms"].get<double>(),
                r.summary["evaluations_per_frame"]["mean"].get<double>());
     if (smooth.mode != SmoothMode::kOff) {

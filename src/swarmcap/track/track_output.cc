@@ -41,6 +41,17 @@ void SetJointRotation(const SkeletonJoint& j, const Eigen::Matrix3d& local, Eige
   for (int i = 0; i < std::min(n, 3); ++i) (*frame)[j.first_channel + j.rotation_order[i]] = a[i];
 }
 
+// Adds `first` to every frame number of a result computed on a slice of a
+// take (SliceTake), so that it carries the take's own numbers.
+void ShiftFrameNumbers(int first, TrackResult* r) {
+  if (first == 0) return;
+  for (int& f : r->poses.frames) f += first;
+  for (int& f : r->markers.frames) f += first;
+  for (FrameEstimate& f : r->frames) f.frame += first;
+  r->init.frame += first;
+  for (InitResult& i : r->reinits) i.frame += first;
+}
+
 }  // namespace
 
 Eigen::VectorXd SourceFrameFromModelPose(const BodyModel& model, const Skeleton& skeleton,
@@ -258,9 +269,16 @@ SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::s
   return smooth;
 }
 
-TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
+TrackReport TrackLoadedTake(const Take& whole_take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path, const TrackProgress& progress,
-                            const SmootherOptions& smoother) {
+                            const SmootherOptions& smoother, const FrameRange& frames) {
+  // --frames A:B: the tracker sees a take of frames A..B-1 numbered from 0;
+  // the take's own numbers are put back on everything it returns.
+  const FrameRange range = ResolveFrameRange(frames, whole_take.info.num_frames);
+  const bool whole = range.begin == 0 && range.end == whole_take.info.num_frames;
+  std::optional<Take> sliced;
+  if (!whole) sliced = SliceTake(whole_take, range);
+  const Take& take = whole ? whole_take : *sliced;
   const BodyModel model = BuildTakeBodyModel(take, mapping_path);
   TrackReport report;
   report.warnings = take.warnings;
@@ -274,14 +292,18 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
       r.markers.positions[i] = data.markers;
     }
   }
+  ShiftFrameNumbers(range.begin, &report.result);
   if (take.truth) {
+    MarkerTrack truth = *take.truth;
+    for (int& f : truth.frames) f += range.begin;
     EvalOptions eo;
     eo.truth_label = take_dir + "/truth.csv";
     eo.estimate_label = "track";
     eo.allow_missing = true;  // a truth.csv may hold only some frames: evaluate those
-    report.eval = Evaluate(*take.truth, report.result.markers, eo);
+    report.eval = Evaluate(truth, report.result.markers, eo);
   }
   report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
+  report.summary["frame_range"] = {{"begin", range.begin}, {"end", range.end}, {"take_frames", whole_take.info.num_frames}};
   report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
   report.summary["take"] = take_dir;
   report.summary["lock_rule"] = LockRuleName(model.lock_rule());
@@ -294,7 +316,7 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path,
                               const TrackProgress& progress, const SmootherOptions& smoother,
-                              const OutputRule& rule) {
+                              const OutputRule& rule, const FrameRange& frames) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   if (!smoother.IsValid(&error)) throw UsageError(error);
@@ -307,15 +329,17 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
     throw InputError(take_dir + "/truth.csv", 0, "",
                      "--init truth needs the take's ground truth; this take has none (use --init auto)");
   }
+  const FrameRange range = ResolveFrameRange(frames, take.info.num_frames);
   // A truth.csv may hold only some frames: the tracking is evaluated on
-  // those (TrackLoadedTake). --init truth needs frame 0's, checked here,
-  // before the work.
+  // those (TrackLoadedTake). --init truth needs the first frame's (frame A
+  // of --frames A:B), checked here, before the work.
   if (options.init == "truth" &&
-      std::find(take.truth->frames.begin(), take.truth->frames.end(), 0) == take.truth->frames.end()) {
+      std::find(take.truth->frames.begin(), take.truth->frames.end(), range.begin) == take.truth->frames.end()) {
     throw InputError(take_dir + "/truth.csv", 0, "frame",
-                     "--init truth needs the truth of frame 0; this truth.csv has none (use --init auto)");
+                     fmt::format("--init truth needs the truth of frame {}; this truth.csv has none (use --init auto)",
+                                 range.begin));
   }
-  TrackReport report = TrackLoadedTake(take, take_dir, options, mapping_path, progress, smoother);
+  TrackReport report = TrackLoadedTake(take, take_dir, options, mapping_path, progress, smoother, range);
   WriteTrackFiles(out, report.result, report.motion, report.summary);
   out.Commit();
   return report;

@@ -20,6 +20,7 @@
 #include "swarmcap/body/skeleton.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/io/take.h"
+#include "swarmcap/io/take_range.h"
 #include "swarmcap/smooth/smoother.h"
 #include "swarmcap/track/tracker.h"
 
@@ -83,9 +84,13 @@ SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::s
 // in summary.json): builds its body model, tracks, smooths, evaluates
 // against the truth when there is one, and fills the summary. The Python
 // module's track() is this, so it gives the command line's numbers.
+// `frames` (track --frames A:B): only those frames of the take are tracked,
+// initialised at frame A; the result, the eval (on the truth of those
+// frames) and the summary ("frame_range") carry the take's own frame
+// numbers. UsageError for a range outside the take (ResolveFrameRange).
 TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path = "", const TrackProgress& progress = {},
-                            const SmootherOptions& smoother = {});
+                            const SmootherOptions& smoother = {}, const FrameRange& frames = {});
 
 // Checks the output folder (by `rule`, verb "track" unless given; the take
 // and the mapping count as inputs), reads the take, builds its body model
@@ -94,12 +99,13 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
 // the output files and the eval then hold the smoothed poses, summary.json's
 // "smooth" the solve) and writes `out_dir`. Every problem of the options,
 // the output folder and the take (truth.csv lacking frames of take.json
-// included) is found before the tracking starts. Throws UsageError for bad
+// included; --init truth without the truth of the range's first frame) is
+// found before the tracking starts. Throws UsageError for bad
 // options or a refused output, InputError for a bad take. The take's
 // warnings are in summary "take_warnings" and in TrackReport::warnings.
 TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& out_dir,
                               const TrackerOptions& options, const std::string& mapping_path = "",
                               const TrackProgress& progress = {}, const SmootherOptions& smoother = {},
-                              const OutputRule& rule = OutputRule{"track"});
+                              const OutputRule& rule = OutputRule{"track"}, const FrameRange& frames = {});
 
 }  // namespace swarmcap
