@@ -284,7 +284,9 @@ PYBIND11_MODULE(swarmcap, m) {
       .def_property_readonly("marker_names", [](const PyTrackResult&) { return MarkerNameList(); })
       .def_property_readonly("frame_numbers", [](const PyTrackResult& r) { return r.report.result.poses.frames; })
       .def_property_readonly("poses", [](const PyTrackResult& r) { return PoseArray(r.report.result.poses); },
-                             "frames x 45 pose parameters q0..q44 (metres, radians)")
+                             "frames x 45 pose parameters q0..q44 (metres, radians), named by pose_names")
+      .def_property_readonly("pose_names", [](const PyTrackResult& r) { return r.report.result.poses.names; },
+                             "the 45 pose parameters' names (poses.csv's header: root_tx, ..., neck_r?)")
       .def_property_readonly(
           "frames",
           [](const PyTrackResult& r) {

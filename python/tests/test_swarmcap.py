@@ -74,6 +74,7 @@ def test_track_equals_cli_markers_csv(take_dir, tmp_path):
     r = swarmcap.track(take_dir, seed=3, init="truth")
     assert r.markers.shape == (6, 19, 3)
     assert r.poses.shape == (6, 45)
+    assert len(r.pose_names) == 45 and r.pose_names[0] == "root_tx"
     mine = str(tmp_path / "py_markers.csv")
     r.write_markers_csv(mine)
     with open(mine) as a, open(os.path.join(out, "markers.csv")) as b:
@@ -85,6 +86,8 @@ def test_track_equals_cli_markers_csv(take_dir, tmp_path):
     for row in rows[:40]:
         fr, m = int(row["frame"]), names.index(row["marker"])
         assert r.markers[fr, m, 1] == pytest.approx(float(row["y"]), abs=1e-8)
+    with open(os.path.join(out, "poses.csv")) as f:
+        assert next(csv.reader(f)) == ["frame"] + list(r.pose_names)
     summary = json.load(open(os.path.join(out, "summary.json")))
     assert r.mean_mm == pytest.approx(summary["eval"]["mean_mm"], abs=1e-9)
     assert r.mean_mm < 20.0

@@ -249,6 +249,15 @@ nlohmann::ordered_json MotionInfo(const MotionClip& clip, const std::string& map
     nlohmann::ordered_json mj;
     for (const auto& [key, joint] : mapping.source) mj[key] = joint;
     body["joints"] = mj;
+    // q0..q44 by name and unit: poses.csv's header (track, fit).
+    nlohmann::ordered_json params = nlohmann::ordered_json::array();
+    for (int p = 0; p < kNumBodyParams; ++p) {
+      params.push_back({{"index", p},
+                        {"name", model.param_names()[p]},
+                        {"joint", std::string(ModelJointName(model.param_joint(p)))},
+                        {"unit", p < 3 ? "m" : "rad"}});
+    }
+    body["parameters"] = params;
     if (clip.motion.num_frames() > 0) {
       const SourceMarkerSet markers = SourceMarkerSet::Make(clip.skeleton, mapping);
       const Eigen::Matrix3Xd m = markers.Compute(clip.skeleton, clip.motion.values.row(0).transpose());
@@ -283,6 +292,18 @@ void PrintMotionText(const nlohmann::ordered_json& j) {
   if (b["maps"].get<bool>()) {
     fmt::print("  body model: maps ({}), locked joints at {}\n", b["method"].get<std::string>(),
                b["lock_rule"].get<std::string>());
+    fmt::print("  pose parameters q0..q{} (poses.csv's header; root_t* in m, the rest in rad):\n",
+               b["parameters"].size() - 1);
+    std::string line;
+    for (const auto& p : b["parameters"]) {
+      const std::string cell = fmt::format("q{}={}", p["index"].get<int>(), p["name"].get<std::string>());
+      if (line.size() + cell.size() + 1 > 74) {
+        fmt::print("    {}\n", line);
+        line.clear();
+      }
+      line += (line.empty() ? "" : " ") + cell;
+    }
+    if (!line.empty()) fmt::print("    {}\n", line);
     if (b.contains("markers_frame0")) {
       fmt::print("  markers at frame 0 (metres):\n");
       for (auto it = b["markers_frame0"].begin(); it != b["markers_frame0"].end(); ++it) {
@@ -296,6 +317,17 @@ void PrintMotionText(const nlohmann::ordered_json& j) {
   }
 }
 
+// `format` of info --json, as README lists it: one short id per reader.
+const char* CalibrationFormatId(CalibrationFormat format) {
+  switch (format) {
+    case CalibrationFormat::kSwarmcapJson: return "swarmcap-cameras";
+    case CalibrationFormat::kEasyMocapYaml: return "opencv-yaml";
+    case CalibrationFormat::kPose2SimToml: return "toml";
+    case CalibrationFormat::kQualisysQca: return "qca";
+  }
+  return "?";
+}
+
 nlohmann::ordered_json CalibrationInfo(const std::string& path, const CalibrationReadOptions& options) {
   CalibrationReport report;
   const Rig rig = ReadCalibrationChecked(path, options, &report);
@@ -303,7 +335,8 @@ nlohmann::ordered_json CalibrationInfo(const std::string& path, const Calibratio
   nlohmann::ordered_json j;
   j["kind"] = "calibration";
   j["file"] = report.file;
-  j["format"] = CalibrationFormatName(report.format);
+  j["format"] = CalibrationFormatId(report.format);
+  j["format_description"] = CalibrationFormatName(report.format);
   j["units"] = {{"metres_per_unit", report.metres_per_unit}, {"source", report.units_source}};
   j["scale_m"] = report.scale_m;
   j["volume_center_m"] = report.has_volume ? Vec(report.volume_center_m) : nlohmann::ordered_json();
@@ -326,7 +359,7 @@ nlohmann::ordered_json CalibrationInfo(const std::string& path, const Calibratio
 
 void PrintCalibrationText(const nlohmann::ordered_json& j) {
   fmt::print("{}: calibration ({}), {} cameras, units {}, cameras {:.2f} m from the volume\n",
-             j["file"].get<std::string>(), j["format"].get<std::string>(), j["cameras"].size(),
+             j["file"].get<std::string>(), j["format_description"].get<std::string>(), j["cameras"].size(),
              j["units"]["source"].get<std::string>(), j["scale_m"].get<double>());
   for (const auto& c : j["cameras"]) {
     fmt::print("  {:<10} {}x{}  f {:.1f},{:.1f} px  c {:.1f},{:.1f}  centre {:.3f} {:.3f} {:.3f} m\n",

@@ -126,6 +126,7 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
   } else {
     fit = FitTakeToTruth(take, model);
   }
+  fit.poses.names = model.param_names();  // poses.csv's header
   FitReport report;
   report.frames = fit.poses.size();
   double sum = 0;

@@ -210,21 +210,51 @@ void WriteMarkerCsv(const std::string& path, const MarkerTrack& track) {
 
 PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q, int num_frames) {
   CsvFile csv(path);
-  const std::vector<std::string> example = {"frame", "q0", "...", "q{N-1}"};
+  const std::vector<std::string> example = {"frame", "root_tx", "...", "neck_rz"};
   const std::vector<std::string> got = csv.HeaderFields(example);
   const int num_q = static_cast<int>(got.size()) - 1;
-  std::vector<std::string> columns = {"frame"};
-  for (int i = 0; i < num_q; ++i) columns.push_back(fmt::format("q{}", i));
-  if (num_q < 1) {
-    throw InputError(path, 1, got.empty() || got[0] != "frame" ? "frame" : "q0",
-                     fmt::format("expected header 'frame,q0,...,q{{N-1}}' with N >= 1, got {}",
+  if (num_q < 1 || got[0] != "frame") {
+    throw InputError(path, 1, got.empty() || got[0] != "frame" ? "frame" : "header",
+                     fmt::format("expected header 'frame,<parameter names>' (root_tx,... or q0,...,q{{N-1}}) with N "
+                                 ">= 1 parameters, got {}",
                                  QuoteInput(JoinNames(got))));
   }
-  csv.CheckHeader(columns);
+  // Older files: q0..q{N-1}. Otherwise the parameters' names.
+  std::vector<std::string> columns = {"frame"};
+  bool numbered = true;
+  for (int i = 0; i < num_q; ++i) {
+    columns.push_back(fmt::format("q{}", i));
+    numbered = numbered && got[1 + i] == columns.back();
+  }
+  // A q-numbered header with a wrong number is a broken old file, not names.
+  auto is_q_number = [](const std::string& n) {
+    return n.size() >= 2 && n[0] == 'q' && n.find_first_not_of("0123456789", 1) == std::string::npos;
+  };
+  if (!numbered && std::any_of(got.begin() + 1, got.end(), is_q_number)) csv.CheckHeader(columns);
+  std::vector<std::string> names;
+  if (!numbered) {
+    std::map<std::string, int> seen;
+    for (int i = 0; i < num_q; ++i) {
+      const std::string& n = got[1 + i];
+      const bool ok = !n.empty() && n.size() <= 64 &&
+                      n.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") ==
+                          std::string::npos;
+      if (!ok) {
+        throw InputError(path, 1, fmt::format("column {}", i + 2),
+                         fmt::format("a pose parameter name is letters, digits and '_', got {}", QuoteInput(n)));
+      }
+      if (!seen.emplace(n, i).second) {
+        throw InputError(path, 1, n, fmt::format("pose parameter {} given twice (columns {} and {})", QuoteInput(n),
+                                                 seen[n] + 2, i + 2));
+      }
+      names.push_back(n);
+    }
+    columns = got;
+  }
+  csv.SetColumns(columns);
   if (expected_num_q >= 0 && num_q != expected_num_q) {
     throw InputError(path, 1, "header",
-                     fmt::format("expected {} pose parameters (q0..q{}), got {}", expected_num_q,
-                                 expected_num_q - 1, num_q));
+                     fmt::format("expected {} pose parameters, got {}", expected_num_q, num_q));
   }
   PoseTrack track;
   std::map<int, int> line_of_frame;
@@ -244,6 +274,7 @@ PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q, int num_frame
     track.q.push_back(std::move(q));
   });
   SortByFrame(&track.frames, &track.q);
+  track.names = std::move(names);
   return track;
 }
 
@@ -253,9 +284,15 @@ void WritePoseCsv(const std::string& path, const PoseTrack& track) {
   const int num_q = track.q.empty() ? 0 : static_cast<int>(track.q[0].size());
   SWARMCAP_CHECK_MSG(track.q.empty() || num_q >= 1, "a pose track needs at least one q");
   fmt::memory_buffer out;
+  SWARMCAP_CHECK_MSG(track.names.empty() || track.q.empty() || track.names.size() == static_cast<size_t>(num_q),
+                     "a pose track's names must match its parameters");
   fmt::format_to(std::back_inserter(out), "frame");
-  // An empty track still needs N for its header; with none, write q0 only.
-  for (int i = 0; i < std::max(num_q, 1); ++i) fmt::format_to(std::back_inserter(out), ",q{}", i);
+  if (!track.names.empty()) {
+    for (const std::string& n : track.names) fmt::format_to(std::back_inserter(out), ",{}", n);
+  } else {
+    // An empty track still needs N for its header; with none, write q0 only.
+    for (int i = 0; i < std::max(num_q, 1); ++i) fmt::format_to(std::back_inserter(out), ",q{}", i);
+  }
   out.push_back('\n');
   for (int i = 0; i < track.size(); ++i) {
     const Eigen::VectorXd& q = track.q[i];

@@ -2,7 +2,7 @@
 // a tracker's output), pose tracks and 2-D detections.
 //
 //   markers / truth   frame,marker,x,y,z     world coordinates, metres
-//   poses             frame,q0,...,q{N-1}    the body model's parameters
+//   poses             frame,<N names>        the body model's parameters (or q0..q{N-1})
 //   detections        frame,view,u,v         pixels
 //
 // Readers are strict: the header must match exactly, every row must have the
@@ -43,6 +43,9 @@ struct MarkerTrack {
 struct PoseTrack {
   std::vector<int> frames;
   std::vector<Eigen::VectorXd> q;
+  // The parameters' names, poses.csv's header (BodyModel::param_names():
+  // root_tx, ..., l_knee_rx, ...); empty: q0..q{N-1}.
+  std::vector<std::string> names;
 
   int size() const { return static_cast<int>(frames.size()); }
 };
@@ -96,12 +99,16 @@ void WriteDetectionLabelsCsv(const std::string& path, const Detections& detectio
 // well-formed: sizes agree, 3 x kNumMarkers, frames >= 0 and unique.
 void WriteMarkerCsv(const std::string& path, const MarkerTrack& track);
 
-// Reads a poses CSV. N is taken from the header (at least one q column);
-// with expected_num_q >= 0 it must equal N; with num_frames >= 0 frame ids
-// must be below it.
+// Reads a poses CSV. N is taken from the header (at least one parameter
+// column): `frame` then either q0..q{N-1} (older files; names stays empty)
+// or N distinct parameter names (letters, digits, '_'; into names); with
+// expected_num_q >= 0 it must equal N; with num_frames >= 0 frame ids must
+// be below it.
 PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q = -1,
                       int num_frames = -1);
-// Checks (programmer error) equal sizes, finite values and unique frames >= 0.
+// The header is frame + track.names (q0..q{N-1} when empty). Checks
+// (programmer error) equal sizes, N names, finite values and unique
+// frames >= 0.
 void WritePoseCsv(const std::string& path, const PoseTrack& track);
 
 // What a detections CSV holds that is valid but suspicious (each becomes a

@@ -98,6 +98,36 @@ TEST(TakeFiles, PoseReadAndRoundTrip) {
   const PoseTrack r = ReadPoseCsv(path, 45);
   ASSERT_EQ(r.frames, w.frames);
   for (int i = 0; i < 4; ++i) EXPECT_LT((r.q[i] - w.q[i]).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_TRUE(r.names.empty());  // an old q-numbered header
+}
+
+TEST(TakeFiles, PoseHeaderCarriesParameterNames) {
+  PoseTrack w;
+  w.names = {"root_tx", "root_ty", "l_knee_rx"};
+  w.frames = {3, 4};
+  w.q = {Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0.4, 0.5, 0.6)};
+  const std::string path = TempPath("named_poses.csv");
+  WritePoseCsv(path, w);
+  EXPECT_TRUE(StartsWith(ReadFileToString(path), "frame,root_tx,root_ty,l_knee_rx\n"));
+  const PoseTrack r = ReadPoseCsv(path, 3);
+  EXPECT_EQ(r.names, w.names);
+  EXPECT_EQ(r.frames, w.frames);
+  EXPECT_DOUBLE_EQ(r.q[1][2], 0.6);
+  // A bad value names its column by the parameter's name.
+  const std::string bad = TempPath("named_bad.csv");
+  WriteFileAtomically(bad, "frame,root_tx,l_knee_rx\n0,1,x\n");
+  try {
+    ReadPoseCsv(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().field, "l_knee_rx");
+    EXPECT_EQ(e.where().line, 2);
+  }
+  // A name twice, or one with odd characters: the header is refused.
+  for (const char* header : {"frame,a,b,a\n", "frame,a,b c\n", "frame,q0,q2\n"}) {
+    WriteFileAtomically(bad, header);
+    EXPECT_THROW(ReadPoseCsv(bad), InputError) << header;
+  }
 }
 
 TEST(TakeFiles, DetectionsReadCrlfAndEmptySlots) {

@@ -292,6 +292,7 @@ TrackReport TrackLoadedTake(const Take& whole_take, const std::string& take_dir,
       r.markers.positions[i] = data.markers;
     }
   }
+  report.result.poses.names = model.param_names();  // poses.csv's header
   ShiftFrameNumbers(range.begin, &report.result);
   if (take.truth) {
     MarkerTrack truth = *take.truth;

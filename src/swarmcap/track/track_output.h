@@ -1,7 +1,7 @@
 // What `swarmcap track` writes, and the whole take-folder -> estimate-folder
 // step. The output folder (written whole or not at all, like every swarmcap
 // folder):
-//   poses.csv     frame,q0..q44                (io/take_files.h)
+//   poses.csv     frame,root_tx,...,neck_r?    (io/take_files.h; BodyModel::param_names())
 //   markers.csv   frame,marker,x,y,z           (the model's 19 markers)
 //   motion.bvh    the subject skeleton animated by the estimate
 //   frames.csv    frame,fitness,evaluations,ms,support,reproj_px,status,unsupported
