@@ -9,6 +9,7 @@ PACKAGES=(
   libceres-dev
   python3-matplotlib
   pybind11-dev python3-dev python3-numpy python3-pytest
+  parallel
 )
 # Optional: OpenCV for the viz module and `swarmcap render` (-DSWARMCAP_WITH_OPENCV=ON).
 if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
@@ -16,6 +17,11 @@ if [ "${SWARMCAP_WITH_OPENCV:-0}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
 if [ "${SWARMCAP_WITH_PAGMO:-0}" = "1" ]; then PACKAGES+=(libpagmo-dev); fi
 # Optional: clang + libFuzzer (+ clang's OpenMP) for the fuzz harnesses (scripts/fuzz.sh).
 if [ "${SWARMCAP_WITH_FUZZ:-0}" = "1" ]; then PACKAGES+=(clang libclang-rt-14-dev libomp-14-dev); fi
+# Optional: a one-node Slurm for `swarmcap batch --engine slurm`'s test (scripts/slurm_local.sh);
+# GNU parallel (--engine parallel) is in the default set.
+if [ "${SWARMCAP_WITH_BATCH:-0}" = "1" ]; then PACKAGES+=(slurm-wlm munge); fi
+# Optional: headless Blender 3.4 (412 MB installed) for scripts/blender_bvh_check.py and its test.
+if [ "${SWARMCAP_WITH_BLENDER:-0}" = "1" ]; then PACKAGES+=(blender); fi
 # Optional: `swarmcap view` (-DSWARMCAP_WITH_VIEWER=ON): three.js from the npm registry (npm ci in
 # viewer/, below; node and npm from Debian when the machine has none) and, for its test, Chromium
 # (headless, software WebGL) and Python's PIL.

@@ -16,6 +16,8 @@ if [ "${SWARMCAP_WITH_VIEWER:-0}" = "1" ]; then
   VIEWER_ARGS="-DSWARMCAP_WITH_VIEWER=ON"
   export SWARMCAP_REQUIRE_BROWSER=1
 fi
+# SWARMCAP_WITH_BATCH=1: the Slurm test of `swarmcap batch` fails, not skips, when no local Slurm starts.
+if [ "${SWARMCAP_WITH_BATCH:-0}" = "1" ]; then export SWARMCAP_REQUIRE_SLURM=1; fi
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSWARMCAP_WITH_OPENCV=$OPENCV \
   -DSWARMCAP_WITH_PAGMO=$PAGMO $VIEWER_ARGS ${CMAKE_ARGS:-}
 cmake --build "$BUILD_DIR" -j "$(nproc)"

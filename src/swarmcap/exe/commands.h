@@ -2,7 +2,7 @@
 // registers its options on the CLI11 app and a callback that does the work.
 // Only this layer parses arguments; main() maps exceptions to exit codes:
 //   0 ok, 1 other failure, 2 usage error, 3 bad input file, 4 track --strict
-//   and some frame was lost (the output is written).
+//   and some frame was lost (the output is written), or a batch row failed.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -25,6 +25,7 @@ void AddDemoCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);  // always registered; works only with OpenCV
 void AddExperimentCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
-void AddViewCommand(CLI::App& app);  // always registered; works only with the viewer (three.js)
+void AddViewCommand(CLI::App& app);
+void AddBatchCommand(CLI::App& app);  // track over a manifest: local pool, GNU parallel, Slurm  // always registered; works only with the viewer (three.js)
 
 }  // namespace swarmcap::exe

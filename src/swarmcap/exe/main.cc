@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
       "marker detections (annealed PSO with search-space partitioning).\n"
       "Units: metres and radians inside; millimetres in reports.\n"
       "Exit codes: 0 ok, 1 other failure, 2 usage error, 3 bad input file, 4 track --strict: some frame\n"
-      "was lost (the output is still written)."};
+      "was lost (the output is still written), or batch: some row failed."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("swarmcap 0.1.0"));
   swarmcap::exe::AddInfoCommand(app);
@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddExperimentCommand(app);
   swarmcap::exe::AddExportCommand(app);
   swarmcap::exe::AddViewCommand(app);
+  swarmcap::exe::AddBatchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
