@@ -22,6 +22,14 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   # Workflows: track --frames, the pose parameters' names, info's format names, batch.
   swarmcap_add_cli_test(workflow_cli_test)
 
+  # Every kind of motion.bvh imported in headless Blender 3.4, joints vs markers.csv within 0.02 mm
+  # (scripts/blender_bvh_check.sh); skipped (exit 3, with its message) without Blender.
+  add_test(NAME blender_bvh_check
+           COMMAND ${CMAKE_COMMAND} -E env "SWARMCAP_BLENDER_CLIPS=cmu_s02_walk_t01.bvh cmu_s02_walk_t01.amc"
+                   bash ${PROJECT_SOURCE_DIR}/scripts/blender_bvh_check.sh $<TARGET_FILE:swarmcap>
+                   ${PROJECT_BINARY_DIR}/blender_bvh_check)
+  set_tests_properties(blender_bvh_check PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 900)
+
   # The installed CMake package: install, build examples/consumer/ against it, run it.
   add_test(NAME package_consumer
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_consumer_test.sh ${PROJECT_BINARY_DIR}

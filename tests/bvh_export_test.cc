@@ -73,20 +73,26 @@ void ExpectStrictAndRoundTrips(const MotionClip& clip, const std::string& what) 
 TEST(BvhGrammar, CheckerRejectsWhatStrictReadersReject) {
   const std::string good =
       "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n JOINT b\n {\n  OFFSET 0 1 0\n"
-      "  CHANNELS 1 Zrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n"
-      "0 0 0 0\n1 1 1 1\n";
+      "  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\nMOTION\n"
+      "Frames: 2\nFrame Time: 0.1\n0 0 0 0 0 0\n1 1 1 1 1 1\n";
   EXPECT_EQ(CheckStrictBvh(good), "");
   auto replace = [&](const std::string& from, const std::string& to) {
     std::string t = good;
     t.replace(t.find(from), from.size(), to);
     return t;
   };
-  EXPECT_NE(CheckStrictBvh(replace("  CHANNELS 1 Zrotation\n", "")), "");            // no CHANNELS
+  EXPECT_NE(CheckStrictBvh(replace("  CHANNELS 3 Zrotation Xrotation Yrotation\n", "")), "");  // no CHANNELS
   EXPECT_NE(CheckStrictBvh(replace(" JOINT b", " End Site\n {\n  OFFSET 0 0 0\n }\n JOINT b")), "");  // beside
-  EXPECT_NE(CheckStrictBvh(replace("1 1 1 1\n", "1 1 1\n")), "");                    // values
+  EXPECT_NE(CheckStrictBvh(replace("1 1 1 1 1 1\n", "1 1 1 1 1\n")), "");            // values
   EXPECT_NE(CheckStrictBvh(replace("Frames: 2", "Frames: 3")), "");
   EXPECT_NE(CheckStrictBvh(replace("  End Site\n  {\n   OFFSET 0 1 0\n  }\n", "")), "");  // leaf without end
-  EXPECT_NE(CheckStrictBvh(replace("CHANNELS 1", "CHANNELS 2")), "");
+  EXPECT_NE(CheckStrictBvh(replace("CHANNELS 3 Z", "CHANNELS 4 Z")), "");
+  // One or two rotation channels: Blender's importer fails on them.
+  const std::string one_rotation =
+      "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n JOINT b\n {\n  OFFSET 0 1 0\n"
+      "  CHANNELS 1 Zrotation\n  End Site\n  {\n   OFFSET 0 1 0\n  }\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n"
+      "0 0 0 0\n1 1 1 1\n";
+  EXPECT_NE(CheckStrictBvh(one_rotation).find("rotation channels"), std::string::npos) << CheckStrictBvh(one_rotation);
 }
 
 TEST(BvhExport, EveryKindOfClipIsStrictAndRoundTrips) {

@@ -7,7 +7,7 @@
 //   joint     := "JOINT" NAME "{" offset channels (joint+ | endsite) "}"
 //   endsite   := "End" "Site" "{" offset "}"
 //   offset    := "OFFSET" NUM NUM NUM
-//   channels  := "CHANNELS" N CHANNEL{N}      (N >= 1; no channel twice)
+//   channels  := "CHANNELS" N CHANNEL{N}      (N >= 1; no channel twice; 0 or 3 rotations)
 //   motion    := "MOTION" "Frames:" INT "Frame Time:" NUM  line{INT}
 //   line      := NUM{total channels}
 //
@@ -86,6 +86,10 @@ inline std::string CheckStrictBvh(const std::string& text) {
       if (!kChannels.count(c)) return err("unknown channel '" + c + "'");
       if (!seen.insert(c).second) return err("channel '" + c + "' twice");
     }
+    // Blender's importer knows a joint's rotation order only from three
+    // rotation channels: none or all three.
+    const int rotations = static_cast<int>(seen.count("Xrotation") + seen.count("Yrotation") + seen.count("Zrotation"));
+    if (rotations != 0 && rotations != 3) return err("a joint with 1 or 2 rotation channels (readers need 0 or 3)");
     total_channels += n;
     ++li;
     return "";

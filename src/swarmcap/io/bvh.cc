@@ -707,6 +707,10 @@ void AppendShortest(std::string* out, double v) {
   out->append(buf, ptr);
 }
 
+// JointOut::source of a rotation channel written as 0 (the padding of a
+// joint with fewer than three rotation channels).
+constexpr int kZeroChannel = -2;
+
 // How one joint's channels are written.
 struct JointOut {
   std::vector<Channel> channels;
@@ -746,17 +750,28 @@ JointOut PlanJoint(const SkeletonJoint& joint) {
   if (joint.rotation_order == rot_in_file) {
     out.channels = joint.channels;
     for (size_t k = 0; k < joint.channels.size(); ++k) out.source.push_back(static_cast<int>(k));
-    return out;
-  }
-  for (size_t k = 0; k < joint.channels.size(); ++k) {
-    if (!IsRotation(joint.channels[k])) {
+  } else {
+    for (size_t k = 0; k < joint.channels.size(); ++k) {
+      if (!IsRotation(joint.channels[k])) {
+        out.channels.push_back(joint.channels[k]);
+        out.source.push_back(static_cast<int>(k));
+      }
+    }
+    for (int k : joint.rotation_order) {
       out.channels.push_back(joint.channels[k]);
-      out.source.push_back(static_cast<int>(k));
+      out.source.push_back(k);
     }
   }
-  for (int k : joint.rotation_order) {
-    out.channels.push_back(joint.channels[k]);
-    out.source.push_back(k);
+  // One or two rotation channels (ASF's "dof ry rz" on an identity axis):
+  // Blender's importer needs three, so the missing axes follow, always zero
+  // (a zero turn is the identity: the product is unchanged).
+  if (!rot_in_file.empty() && rot_in_file.size() < 3) {
+    for (Channel c : {Channel::kXrotation, Channel::kYrotation, Channel::kZrotation}) {
+      if (std::find(out.channels.begin(), out.channels.end(), c) == out.channels.end()) {
+        out.channels.push_back(c);
+        out.source.push_back(kZeroChannel);
+      }
+    }
   }
   return out;
 }
@@ -891,7 +906,9 @@ std::string BvhToString(const MotionClip& clip, int decimals) {
         if (!first) out += ' ';
         first = false;
         double v;
-        if (p.source[k] < 0) {
+        if (p.source[k] == kZeroChannel) {
+          v = 0.0;
+        } else if (p.source[k] < 0) {
           v = RadToDeg(euler[baked++]);
         } else {
           v = frame[joint.first_channel + p.source[k]];

@@ -56,6 +56,9 @@
 //  - every joint has a CHANNELS line: a joint without channels (ASF's 0-DOF
 //    bones) gets `Zrotation Yrotation Xrotation`, all zero (its local
 //    rotation is the identity);
+//  - a joint with one or two rotation channels (ASF's `dof ry rz` on an
+//    identity axis) gets the missing axes after them, always zero (Blender's
+//    importer needs three; a re-read joint has 3 rotation channels);
 //  - an End Site only as the sole child of a leaf: a joint with child joints
 //    is written without its End Site (ASF bones have one even then; it
 //    repeats the child's OFFSET), a leaf without one gets `OFFSET 0 0 0`.

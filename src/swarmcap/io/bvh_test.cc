@@ -400,14 +400,33 @@ TEST(BvhWrite, RoundTripKeepsJointPositionsAndLayout) {
   EXPECT_EQ(b.info.metres_per_unit, a.info.metres_per_unit);
   EXPECT_EQ(b.motion.frame_time_s, a.motion.frame_time_s);
   ASSERT_EQ(b.skeleton.joints.size(), a.skeleton.joints.size());
+  // Every channel keeps its value; a joint with 1 or 2 rotation channels
+  // gets the missing axes after them, always zero (Blender needs three).
   for (size_t j = 0; j < a.skeleton.joints.size(); ++j) {
-    EXPECT_EQ(b.skeleton.joints[j].channels, a.skeleton.joints[j].channels);
-    EXPECT_EQ(b.skeleton.joints[j].end_site.has_value(), a.skeleton.joints[j].end_site.has_value());
+    const SkeletonJoint& ja = a.skeleton.joints[j];
+    const SkeletonJoint& jb = b.skeleton.joints[j];
+    ASSERT_GE(jb.channels.size(), ja.channels.size());
+    for (size_t k = 0; k < jb.channels.size(); ++k) {
+      if (k < ja.channels.size()) {
+        EXPECT_EQ(jb.channels[k], ja.channels[k]) << ja.name;
+        EXPECT_LT((a.motion.values.col(ja.first_channel + k) - b.motion.values.col(jb.first_channel + k))
+                      .cwiseAbs()
+                      .maxCoeff(),
+                  1e-8)
+            << ja.name;
+      } else {
+        EXPECT_TRUE(IsRotation(jb.channels[k])) << ja.name;
+        EXPECT_EQ(b.motion.values.col(jb.first_channel + k).cwiseAbs().maxCoeff(), 0.0) << ja.name;
+      }
+    }
+    int rotations = 0;
+    for (Channel c : jb.channels) rotations += IsRotation(c) ? 1 : 0;
+    EXPECT_TRUE(rotations == 0 || rotations == 3) << ja.name;
+    EXPECT_EQ(jb.end_site.has_value(), ja.end_site.has_value());
   }
   EXPECT_LT(MaxPositionDifference(SkeletonJointPositions(a.skeleton, a.motion),
                                   SkeletonJointPositions(b.skeleton, b.motion)),
             1e-6);
-  EXPECT_LT((a.motion.values - b.motion.values).cwiseAbs().maxCoeff(), 1e-8);
 }
 
 TEST(BvhWrite, WriteBvhWritesAFileThatReadsBack) {
@@ -483,8 +502,9 @@ TEST(BvhWrite, BakesAxisAndReordersRotations) {
             (std::vector<C>{C::kZrotation, C::kYrotation, C::kXrotation}));
   EXPECT_EQ(b.skeleton.joints[2].channels,
             (std::vector<C>{C::kZrotation, C::kYrotation, C::kXrotation}));
-  EXPECT_EQ(b.skeleton.joints[3].channels, (std::vector<C>{C::kZrotation, C::kXrotation}));
-  EXPECT_EQ(b.skeleton.joints[4].channels, (std::vector<C>{C::kXrotation}));
+  // Identity axis, fewer than three rotations: the missing axes follow (zero).
+  EXPECT_EQ(b.skeleton.joints[3].channels, (std::vector<C>{C::kZrotation, C::kXrotation, C::kYrotation}));
+  EXPECT_EQ(b.skeleton.joints[4].channels, (std::vector<C>{C::kXrotation, C::kYrotation, C::kZrotation}));
   for (int f = 0; f < a.motion.num_frames(); f += 7) {
     auto pa = PositionsByName(a, f);
     auto pb = PositionsByName(b, f);
@@ -512,7 +532,8 @@ TEST(BvhWrite, JointWithoutChannelsGetsZeroRotationChannels) {
   using C = Channel;
   EXPECT_EQ(b.skeleton.joints[j].channels,
             (std::vector<C>{C::kZrotation, C::kYrotation, C::kXrotation}));
-  EXPECT_EQ(b.skeleton.num_channels, a.skeleton.num_channels + 2 + 3);
+  // rfemur (2 rotations) and rtibia (1) got the missing axes: 1 + 2 more.
+  EXPECT_EQ(b.skeleton.num_channels, a.skeleton.num_channels + 2 + 3 + 1 + 2);
   const int first = b.skeleton.joints[j].first_channel;
   EXPECT_EQ(b.motion.values.middleCols(first, 3).cwiseAbs().maxCoeff(), 0.0);
   for (int f = 0; f < a.motion.num_frames(); f += 7) {
