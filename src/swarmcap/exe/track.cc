@@ -1,6 +1,7 @@
 // swarmcap track: the paper's tracker (annealed PSO, six-stage search) on a take.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <map>
 #include <string>
@@ -57,6 +58,7 @@ void AddTrackCommand(CLI::App& app) {
   struct Args {
     std::string take, out, mapping;
     std::string smooth = "offline";
+    std::string noise_px = "auto";
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     bool init_no_limits = false, no_refine = false, paper = false;
@@ -148,6 +150,15 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_option("--point-prior", o.point_prior_weight,
                   "weight of a term asking every frame's triangulated points to be explained (0: off, the paper)")
       ->capture_default_str();
+  cmd->add_option("--noise-px", a->noise_px,
+                  "detection noise (px per image axis) that the kernel, gates and triangulation thresholds follow: "
+                  "auto (estimated from the take as it is tracked), a value in (0, 1000], or 0 (off: the fixed "
+                  "clean-take thresholds; --paper's)")
+      ->capture_default_str();
+  cmd->add_option("--point-prior-points", o.point_prior_full_points,
+                  "point prior: a mean over at least this many points (fewer each keep 1/N of the weight; 1: a plain "
+                  "mean)")
+      ->capture_default_str();
   AutoInitOptions& ai = o.auto_init;
   cmd->add_option("--init-hypotheses", ai.yaw_hypotheses, "auto init: headings tried")->capture_default_str();
   cmd->add_option("--init-rounds", ai.rounds, "auto init: sweeps per heading")->capture_default_str();
@@ -188,6 +199,16 @@ void AddTrackCommand(CLI::App& app) {
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
     if (a->no_reinit) opt.reinit = false;
+    if (a->noise_px == "auto") {
+      opt.noise_px = TrackerOptions::kNoiseAuto;
+    } else {
+      char* end = nullptr;
+      const double v = std::strtod(a->noise_px.c_str(), &end);
+      if (a->noise_px.empty() || *end != '\0' || !(v >= 0.0 && v <= 1000.0)) {
+        throw UsageError("--noise-px must be auto or a number in [0, 1000], got '" + a->noise_px + "'");
+      }
+      opt.noise_px = v;
+    }
     if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);

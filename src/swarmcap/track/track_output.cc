@@ -103,6 +103,28 @@ double Percentile(std::vector<double> v, double pct) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
+nlohmann::json NoiseJson(const TrackerOptions& options, const TrackResult& result) {
+  // What the observation model was derived from, and what it gave the last frame.
+  const TrackerOptions& o = result.noise_options;
+  std::vector<double> per_frame;
+  for (const FrameEstimate& f : result.frames) per_frame.push_back(f.noise_px);
+  return {{"mode", result.noise_mode},
+          {"px", result.noise_px},
+          {"px_per_frame", {{"median", Percentile(per_frame, 50)},
+                            {"min", per_frame.empty() ? 0.0 : *std::min_element(per_frame.begin(), per_frame.end())},
+                            {"max", per_frame.empty() ? 0.0 : *std::max_element(per_frame.begin(), per_frame.end())}}},
+          {"window", options.noise.window},
+          {"derived",
+           {{"kernel_scale_px", o.likelihood.kernel_scale_px},
+            {"gate_px", o.likelihood.gate_px},
+            {"epipolar_threshold_px", o.auto_init.triangulation.epipolar_threshold_px},
+            {"reprojection_threshold_px", o.auto_init.triangulation.reprojection_threshold_px},
+            {"refine_gate_px", o.refine_options.gate_px},
+            {"refine_kernel_px", o.refine_options.huber_px},
+            {"match_px", o.quality.match_px},
+            {"point_prior_scale_m", o.point_prior_scale_m}}}};
+}
+
 nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult& result, const EvalResult* eval) {
   nlohmann::json j;
   j["algorithm"] = options.algorithm;
@@ -141,6 +163,7 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
                  {"kernel_px", options.refine_options.huber_px},
                  {"prior_weight", options.refine_options.prior_weight}};
   j["init"] = result.init.ToJson();
+  j["noise"] = NoiseJson(options, result);
   const int n = static_cast<int>(result.frames.size());
   j["frames"] = n;
   std::vector<double> ms, evals, fitness;
@@ -265,9 +288,13 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
   TrackReport report;
   report.warnings = take.warnings;
   report.result = TrackTake(take, model, options, progress);
+  SmootherOptions so = smoother;
   if (smoother.mode != SmoothMode::kOff) {
     TrackResult& r = report.result;
-    r.poses = SmoothTrackedPoses(model, take.rig, take.detections, take.info.fps, r.poses, smoother, &report.smooth);
+    // The smoother's residuals follow the noise as the refinement's do.
+    so.gate_px = std::max(so.gate_px, r.noise_options.refine_options.gate_px);
+    so.kernel_px = std::max(so.kernel_px, r.noise_options.refine_options.huber_px);
+    r.poses = SmoothTrackedPoses(model, take.rig, take.detections, take.info.fps, r.poses, so, &report.smooth);
     BodyData data(model);
     for (int i = 0; i < r.poses.size(); ++i) {
       ForwardKinematics(model, r.poses.q[i], &data);
@@ -282,7 +309,7 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
     report.eval = Evaluate(*take.truth, report.result.markers, eo);
   }
   report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
-  report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
+  report.summary["smooth"] = report.smooth.ToJson(so, take.info.fps);
   report.summary["take"] = take_dir;
   report.summary["lock_rule"] = LockRuleName(model.lock_rule());
   report.summary["joint_mapping"] = model.mapping().method;

@@ -56,6 +56,10 @@ std::vector<StatusRange> NonTrackedRanges(const TrackResult& result);
 // thresholds, the re-initialisations.
 nlohmann::json QualityJson(const TrackerOptions& options, const TrackResult& result);
 
+// summary.json's "noise": the mode, the estimate (px per axis) and the
+// thresholds it gave the last frame.
+nlohmann::json NoiseJson(const TrackerOptions& options, const TrackResult& result);
+
 // summary.json of a tracking run. `eval` when the take has truth.
 nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult& result, const EvalResult* eval);
 

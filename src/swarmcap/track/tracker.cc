@@ -95,6 +95,11 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(point_prior_scale_m > 0.0) || !std::isfinite(point_prior_scale_m)) {
     return fail("point_prior_scale_m must be > 0");
   }
+  if (!(point_prior_full_points >= 1.0) || !std::isfinite(point_prior_full_points)) {
+    return fail("point_prior_full_points must be >= 1");
+  }
+  if (!std::isfinite(noise_px)) return fail("noise_px must be a number (< 0: auto, 0: off)");
+  if (!noise.IsValid(&sub)) return fail(sub);
   if (refine && !refine_options.IsValid(&sub)) return fail(sub);
   if (recovery_sweeps < 0) return fail("recovery_sweeps must be >= 0");
   if (!(recovery_ratio >= 1.0) || !std::isfinite(recovery_ratio)) return fail("recovery_ratio must be >= 1");
@@ -143,6 +148,7 @@ bool TrackerOptions::CheckUpperBounds(std::string* error) const {
   if (!in(sigma_translation_m, 0, 10)) return fail("--sigma-translation-m must be in (0, 10]");
   if (!in(p0_scale, 0, 100)) return fail("--p0-scale must be in [0, 100]");
   if (!in(point_prior_weight, 0, 1e6)) return fail("--point-prior must be in [0, 1e6]");
+  if (!(noise_px <= 1000)) return fail("--noise-px must be auto or in [0, 1000]");
   if (!in(likelihood.gate_px, 0, 1e4)) return fail("--gate-px must be in (0, 10000]");
   if (!in(likelihood.kernel_scale_px, 0, 1e4)) return fail("--kernel-scale-px must be in (0, 10000]");
   if (!in(likelihood.epipolar_weight, 0, 1e6)) return fail("--epipolar-weight must be in [0, 1e6]");
@@ -167,6 +173,7 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.refine = false;
   base.recovery_sweeps = 0;
   base.reinit = false;
+  base.noise_px = 0.0;
   return base;
 }
 
@@ -233,11 +240,11 @@ double Tracker::PointPriorCost(const BodyData& data) const {
     for (int m = 0; m < kNumMarkers; ++m) best = std::min(best, (data.markers.col(m) - x).squaredNorm());
     sum += std::log1p(best * prior_inv_scale2_);
   }
-  return prior_weight_ * sum / static_cast<double>(n);
+  return prior_weight_ * sum / std::max(static_cast<double>(n), options_.point_prior_full_points);
 }
 
 Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const TrackerOptions& options)
-    : model_(model), rig_(rig), fps_(fps), options_(options) {
+    : model_(model), rig_(rig), fps_(fps), base_options_(options), options_(options) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   if (!(fps > 0.0) || !std::isfinite(fps)) throw InputError("take.json", 0, "fps", "the frame rate must be > 0");
@@ -305,6 +312,48 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
 }
 
 Tracker::~Tracker() = default;
+
+TrackerOptions NoiseScaledOptions(const TrackerOptions& base, double noise_px, double m_per_px) {
+  TrackerOptions o = base;
+  if (!(noise_px > 0.0)) return o;
+  auto raise = [](double* value, double floor_value) { *value = std::max(*value, floor_value); };
+  const double s = noise_px;
+  raise(&o.likelihood.kernel_scale_px, 1.25 * s);
+  raise(&o.likelihood.gate_px, 6.0 * s);
+  TriangulationOptions& t = o.auto_init.triangulation;
+  raise(&t.epipolar_threshold_px, 4.0 * s);
+  raise(&t.reprojection_threshold_px, 2.5 * s);
+  raise(&o.refine_options.gate_px, 5.0 * s);
+  raise(&o.refine_options.huber_px, 1.0 * s);
+  raise(&o.quality.match_px, 3.0 * s);
+  if (m_per_px > 0.0) raise(&o.point_prior_scale_m, 2.0 * s * m_per_px);
+  return o;
+}
+
+double MetresPerPixel(const Rig& rig, const Eigen::Vector3d& x) {
+  double sum = 0.0;
+  int n = 0;
+  for (const Camera& cam : rig.cameras) {
+    const double z = cam.R.row(2).dot(x) + cam.t.z();
+    if (!(z > kMinDepthM)) continue;
+    sum += z / cam.K(0, 0);
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+void Tracker::SetNoisePx(double noise_px, double m_per_px) {
+  noise_px_ = noise_px > 0.0 ? noise_px : 0.0;
+  TrackerOptions next = NoiseScaledOptions(base_options_, noise_px_, m_per_px);
+  const LikelihoodOptions& a = next.likelihood;
+  const LikelihoodOptions& b = options_.likelihood;
+  const bool rebuild = a.gate_px != b.gate_px || a.kernel_scale_px != b.kernel_scale_px;
+  options_ = std::move(next);
+  if (!rebuild) return;
+  likelihood_ = MakeLikelihood(options_.likelihood);
+  likelihood_->ConfigureObservations(&obs_);
+  for (auto& e : evaluators_) e = std::make_unique<StageEvaluator>(model_, *likelihood_, obs_);
+}
 
 void Tracker::ResetOptimizer() { optimizer_->Reset(); }
 
@@ -455,6 +504,10 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   out.p0_scale = tracker.p0_scale();
   out.sigma_translation_m = tracker.sigma()[0];
   out.sigma_angle_rad = tracker.sigma()[3];
+  // The detection noise: estimated as the take is tracked (auto), given, or off.
+  NoiseEstimator noise(options.noise);
+  double m_per_px = 0.0;  // a pixel's size at the subject (the last pose's root)
+  out.noise_mode = options.NoiseAuto() ? "auto" : (options.noise_px > 0.0 ? "fixed" : "off");
   // The automatic initialisation is the six-stage annealed PSO's, whatever tracks.
   std::unique_ptr<Tracker> init_tracker;
   auto auto_init = [&](int frame) {
@@ -464,6 +517,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       init_options.algorithm = "apso";
       init_tracker = std::make_unique<Tracker>(model, take.rig, take.info.fps, init_options);
     }
+    init_tracker->SetNoisePx(tracker.noise_px(), m_per_px);
     return InitializeAuto(*init_tracker, take.detections, frame);
   };
   if (options.init == "truth") {
@@ -475,6 +529,15 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   }
   tracker.ResetOptimizer();
   BodyData data(model);
+  // The noise: the init pose's residuals on frame 0 start the estimate.
+  m_per_px = MetresPerPixel(take.rig, out.init.q.head<3>());
+  if (options.NoiseAuto()) {
+    ForwardKinematics(model, out.init.q, &data);
+    noise.AddFrame(tracker.observations(), data.markers);
+    tracker.SetNoisePx(noise.px(), m_per_px);
+  } else {
+    tracker.SetNoisePx(options.noise_px, m_per_px);
+  }
   Eigen::VectorXd previous = out.init.q;
   Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
   out.frames.reserve(n);
@@ -488,6 +551,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     long detections = 0;
     for (int v = 0; v < take.detections.num_views(); ++v) detections += take.detections.At(f, v).cols();
     FrameEstimate est;
+    const double frame_noise = tracker.noise_px();
     if (detections == 0) {
       // Nothing to see: no search (every pose would score alike); the last
       // pose is held and flagged lost.
@@ -534,7 +598,9 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       if (lost) ++frames_lost;
     }
     ForwardKinematics(model, est.q, &data);
-    est.quality = AssessFrame(model, tracker.observations(), data.markers, options.quality);
+    est.noise_px = frame_noise;
+    est.prior_points = tracker.options().point_prior_weight > 0.0 ? tracker.prior_points() : 0;
+    est.quality = AssessFrame(model, tracker.observations(), data.markers, tracker.options().quality);
     if (est.quality.lost) {
       est.status = "lost";
       if (!lost) frames_lost = 0;
@@ -547,6 +613,12 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     }
     if (!est.held && !lost && f >= 1 && out.frames.back().status != "lost") before_previous = previous;
     if (lost) before_previous.resize(0);
+    if (options.NoiseAuto() && !est.held && !lost) {
+      // The running estimate, for the next frames.
+      noise.AddFrame(tracker.observations(), data.markers);
+      m_per_px = MetresPerPixel(take.rig, est.q.head<3>());
+      tracker.SetNoisePx(noise.px(), m_per_px);
+    }
     previous = est.q;
     out.poses.frames.push_back(f);
     out.poses.q.push_back(est.q);
@@ -555,6 +627,8 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     out.frames.push_back(std::move(est));
     if (progress) progress(f + 1, n);
   }
+  out.noise_px = tracker.noise_px();
+  out.noise_options = tracker.options();
   return out;
 }
 

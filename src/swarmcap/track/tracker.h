@@ -47,6 +47,7 @@
 #include "swarmcap/io/take.h"
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/likelihood/likelihood.h"
+#include "swarmcap/likelihood/noise.h"
 #include "swarmcap/optim/optimizer.h"
 #include "swarmcap/track/init.h"
 #include "swarmcap/track/presets.h"
@@ -152,6 +153,26 @@ struct TrackerOptions {
   // in a walk), which the likelihoods alone do not prevent.
   double point_prior_weight = 1.0;    // >= 0
   double point_prior_scale_m = 0.02;  // > 0
+  // The prior is a mean over the frame's points, but over at least this
+  // many: with fewer points each keeps 1 / point_prior_full_points of the
+  // weight, so that one or two points (under noise the triangulation finds
+  // few, some of them cross-matches of two markers) cannot carry a limb
+  // (docs/LIKELIHOOD.md, "The noise model"). 1: a plain mean. >= 1.
+  double point_prior_full_points = 10.0;
+
+  // Not in the paper: the observation model follows the detections' noise
+  // (issue 10 part 2). noise_px < 0 (kNoiseAuto, the default): estimated
+  // from the take as it is tracked (likelihood/noise.h: the residuals of
+  // each tracked frame's pose, a running median over `noise.window`
+  // frames); > 0: that sd (px per image axis); 0: off, every threshold as
+  // set here (the paper's tracker). Each frame is searched with
+  // NoiseScaledOptions(*this, noise): the kernel scale, the gates, the
+  // triangulation thresholds, the refinement's gate and kernel, the point
+  // prior's scale and the quality match radius grow with the noise, never
+  // below the values set here (tuned on clean takes, which they leave as
+  // they were).
+  double noise_px = -1.0;
+  NoiseEstimatorOptions noise;
 
   // Not in the paper (its section V names it as future work): after the
   // six stages, a gradient refinement (refine.h: Levenberg-Marquardt on
@@ -203,6 +224,8 @@ struct TrackerOptions {
   // those five).
   static TrackerOptions Paper(TrackerOptions base);
   static TrackerOptions Paper();
+  static constexpr double kNoiseAuto = -1.0;
+  bool NoiseAuto() const { return noise_px < 0.0; }
 
   bool IsValid(std::string* error) const;
   // The upper ends of the ranges (part of IsValid).
@@ -239,6 +262,8 @@ struct FrameEstimate {
   std::string status = "tracked";  // tracked | uncertain | lost | recovered
   bool reinitialised = false;      // the re-initialisation ran (and *q is its pose when it won)
   bool held = false;               // no detection at all: not searched, the last pose held
+  double noise_px = 0.0;           // the noise the frame was searched with (0: none, the options as set)
+  int prior_points = 0;            // triangulated points of the point prior
 };
 
 // One pass of the six stages.
@@ -294,6 +319,17 @@ class Tracker {
   // so a pose with two limbs on the same detections scores as well as the
   // right one; this term tells them apart. weight <= 0 or no point: off.
   void SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight);
+  int prior_points() const { return static_cast<int>(prior_points_.cols()); }
+
+  // The detection noise (px per axis) the following frames are searched
+  // with: options() becomes NoiseScaledOptions(base_options(), noise_px,
+  // m_per_px) (noise_px 0: base_options() itself). Rebuilds the likelihood when its settings
+  // change; the current frame's point prior is kept until the next
+  // SetFrame.
+  void SetNoisePx(double noise_px, double m_per_px = 0.0);
+  double noise_px() const { return noise_px_; }
+  // The options as constructed (options() are those in force).
+  const TrackerOptions& base_options() const { return base_options_; }
 
   const BodyModel& model() const { return model_; }
   const Rig& rig() const { return rig_; }
@@ -327,7 +363,9 @@ class Tracker {
   const BodyModel& model_;
   const Rig& rig_;
   double fps_;
+  TrackerOptions base_options_;
   TrackerOptions options_;
+  double noise_px_ = 0.0;
   StageBudgets budgets_;
   int num_stages_ = kNumPartitions;
   double p0_scale_ = 1.0;
@@ -344,6 +382,21 @@ class Tracker {
   double PointPriorCost(const BodyData& data) const;
 };
 
+// The options for detections with noise_px of noise (px per image axis):
+// every noise-dependent threshold of `base` raised to its multiple of the
+// noise when that is larger (docs/LIKELIHOOD.md, "The noise model"):
+//   robust kernel scale 1.25 sigma, gate 6 sigma (the miss penalty stays
+//   rho(gate) when left at its default); triangulation: epipolar 4 sigma,
+//   reprojection 2.5 sigma; refinement (and the smoother): gate 5 sigma,
+//   kernel 1 sigma; quality match radius 3 sigma; point prior scale: the
+//   noise in metres at m_per_px (a pixel's size at the subject) x 2.
+// noise_px <= 0 gives `base`.
+TrackerOptions NoiseScaledOptions(const TrackerOptions& base, double noise_px, double m_per_px = 0.0);
+
+// The size (m) of one pixel at world point x, over the rig's cameras
+// (mean of depth / focal length; 0 when no camera sees it).
+double MetresPerPixel(const Rig& rig, const Eigen::Vector3d& x);
+
 // The centre of a frame's search (TrackerOptions::prediction) from the
 // previous estimate and the one before it (empty when there is none).
 Eigen::VectorXd PredictCenter(const TrackerOptions& options, const BodyModel& model,
@@ -359,6 +412,11 @@ struct TrackResult {
   double sigma_translation_m = 0.0;  // after p0_scale
   double sigma_angle_rad = 0.0;      // after p0_scale
   InitResult init;
+  // The detection noise (px per axis): the last running estimate (auto),
+  // the value given, or 0 (off); and the options it gave the last frame.
+  std::string noise_mode = "off";  // auto | fixed | off
+  double noise_px = 0.0;
+  TrackerOptions noise_options;
   // Re-initialisations of a lost body (TrackerOptions::reinit), with the
   // frame each ran on (InitResult::frame) and whether it won.
   std::vector<InitResult> reinits;

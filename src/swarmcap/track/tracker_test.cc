@@ -85,6 +85,35 @@ TEST(TrackerOptions, DefaultsAreThePapersPlusOursAndValid) {
   EXPECT_EQ(p.recovery_sweeps, 0);
   EXPECT_EQ(p.seed, 9u);
   EXPECT_EQ(p.algorithm, "pso");
+  // The noise model: automatic for ours, off (the fixed thresholds) for the paper's.
+  EXPECT_TRUE(o.NoiseAuto());
+  EXPECT_EQ(p.noise_px, 0.0);
+}
+
+TEST(NoiseScaledOptions, RaisesEveryThresholdWithTheNoiseNeverBelowTheBase) {
+  const TrackerOptions base;
+  // No noise, or little: the base as it is.
+  for (double px : {0.0, -1.0, 0.5}) {
+    const TrackerOptions o = NoiseScaledOptions(base, px, 0.004);
+    EXPECT_EQ(o.likelihood.kernel_scale_px, base.likelihood.kernel_scale_px) << px;
+    EXPECT_EQ(o.likelihood.gate_px, base.likelihood.gate_px) << px;
+    EXPECT_EQ(o.auto_init.triangulation.epipolar_threshold_px, base.auto_init.triangulation.epipolar_threshold_px);
+    EXPECT_EQ(o.refine_options.gate_px, base.refine_options.gate_px) << px;
+    EXPECT_EQ(o.point_prior_scale_m, base.point_prior_scale_m) << px;
+  }
+  // 8 px (40 mm at the subject of a tight rig): every one grows.
+  const TrackerOptions o = NoiseScaledOptions(base, 8.0, 0.004);
+  EXPECT_DOUBLE_EQ(o.likelihood.kernel_scale_px, 10.0);
+  EXPECT_DOUBLE_EQ(o.likelihood.gate_px, 48.0);
+  EXPECT_DOUBLE_EQ(o.auto_init.triangulation.epipolar_threshold_px, 32.0);
+  EXPECT_DOUBLE_EQ(o.auto_init.triangulation.reprojection_threshold_px, 20.0);
+  EXPECT_DOUBLE_EQ(o.refine_options.gate_px, 40.0);
+  EXPECT_DOUBLE_EQ(o.refine_options.huber_px, 8.0);
+  EXPECT_DOUBLE_EQ(o.quality.match_px, 24.0);
+  EXPECT_DOUBLE_EQ(o.point_prior_scale_m, 2.0 * 8.0 * 0.004);
+  // What does not depend on the noise stays.
+  EXPECT_EQ(o.sigma_angle_rad, base.sigma_angle_rad);
+  EXPECT_EQ(o.auto_init.triangulation.min_views, base.auto_init.triangulation.min_views);
 }
 
 TEST(PredictCenter, ExtrapolatesHalfTheVelocityWithinTheLimits) {
@@ -501,6 +530,43 @@ TEST(Tracker, ThePointPriorAddsToTheCostButNotAtTheTruth) {
   Tracker with_prior(*fx->model, fx->take.rig, 25.0, o);
   with_prior.SetFrame(fx->take.detections, 2);
   EXPECT_NEAR(with_prior.Cost(r.poses.q[2]), r.frames[2].fitness, 1e-12);
+}
+
+TEST(Tracker, EstimatesTheDetectionNoiseFromTheTake) {
+  // 4 px of pixel noise per axis, misses and clutter; tracked from the truth.
+  SynthOptions so;
+  so.motion = "builtin:walk";
+  so.builtin_duration_s = 0.4;
+  so.truth = "model";
+  so.noise_px = 4.0;
+  so.detection_rate = 0.9;
+  so.false_positives_pct = 20.0;
+  so.seed = 2;
+  const Take take = Synthesize(so);
+  const BodyModel model = BuildTakeBodyModel(take);
+  TrackerOptions o;
+  o.config = "config1";
+  const TrackResult r = TrackTake(take, model, o);
+  EXPECT_EQ(r.noise_mode, "auto");
+  // The pose absorbs part of the noise; fit_factor gives most of it back.
+  EXPECT_NEAR(r.noise_px, 4.0, 1.0);
+  EXPECT_GT(r.noise_options.likelihood.gate_px, o.likelihood.gate_px - 1e-9);
+  EXPECT_DOUBLE_EQ(r.noise_options.auto_init.triangulation.epipolar_threshold_px, 4.0 * r.noise_px);
+  // Frame 0 is searched with the estimate of the initial pose already.
+  EXPECT_GT(r.frames[0].noise_px, 2.5);
+  for (const FrameEstimate& f : r.frames) EXPECT_GT(f.prior_points, 5) << f.frame;
+  // A given value is used as it is; 0 is the fixed thresholds.
+  o.noise_px = 3.0;
+  const TrackResult fixed = TrackTake(take, model, o);
+  EXPECT_EQ(fixed.noise_mode, "fixed");
+  for (const FrameEstimate& f : fixed.frames) EXPECT_EQ(f.noise_px, 3.0);
+  o.noise_px = 0.0;
+  const TrackResult off = TrackTake(take, model, o);
+  EXPECT_EQ(off.noise_mode, "off");
+  EXPECT_EQ(off.noise_options.likelihood.gate_px, o.likelihood.gate_px);
+  const nlohmann::json j = NoiseJson(o, off);
+  EXPECT_EQ(j["mode"], "off");
+  EXPECT_EQ(j["derived"]["gate_px"].get<double>(), o.likelihood.gate_px);
 }
 
 TEST(TrackOutput, SourceFramesReproduceTheModelsMarkers) {
