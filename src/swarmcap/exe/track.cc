@@ -159,6 +159,9 @@ void AddTrackCommand(CLI::App& app) {
                   "point prior: a mean over at least this many points (fewer each keep 1/N of the weight; 1: a plain "
                   "mean)")
       ->capture_default_str();
+  cmd->add_flag("--recenter", o.recenter,
+                "re-centre each frame's search on its fit to the triangulated points when that costs less "
+                "(experimental; off by default)");
   AutoInitOptions& ai = o.auto_init;
   cmd->add_option("--init-hypotheses", ai.yaw_hypotheses, "auto init: headings tried")->capture_default_str();
   cmd->add_option("--init-rounds", ai.rounds, "auto init: sweeps per heading")->capture_default_str();

@@ -29,11 +29,8 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 // use the frame index).
 constexpr uint64_t kInitStreamBase = uint64_t{1} << 40;
 
-// Articulated ICP against unlabelled 3-D points: every model marker is
-// matched one-to-one to a point (greedily, nearest pairs first, pairs
-// farther than max_pair_m left out), the pose is fitted to the matches by
-// Levenberg-Marquardt (optim/marker_fit.h), and again until the matches stop
-// changing. The one-to-one matching keeps two limbs off the same points.
+}  // namespace
+
 Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& points, Eigen::VectorXd q,
                                 int iterations, double max_pair_m) {
   BodyData data(model);
@@ -77,6 +74,7 @@ Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& 
   return q;
 }
 
+namespace {
 
 // How much the feet point forward: the sum over the feet of the unit
 // ankle -> toe direction dotted with the torso's normal

@@ -81,6 +81,17 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
 std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::Matrix3Xd& points,
                                           double tolerance_m, int max_candidates);
 
+// Articulated ICP against unlabelled 3-D points (3 x P, world): every
+// model marker is matched one-to-one to a point (greedily, nearest pairs
+// first, pairs farther than max_pair_m left out), the pose is fitted to the
+// matches by Levenberg-Marquardt (optim/marker_fit.h), and again until the
+// matches stop changing (at most `iterations` rounds; fewer than 4 matches
+// end it). The one-to-one matching keeps two limbs off the same points.
+// Returns the fitted pose (q itself when nothing matched); not clamped into
+// the joint limits.
+Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& points, Eigen::VectorXd q,
+                                int iterations, double max_pair_m);
+
 struct AutoInitOptions {
   TriangulationOptions triangulation;
   // Label the triangulated points by the model's geometry (LabelPoints) and

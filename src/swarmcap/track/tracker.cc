@@ -95,6 +95,11 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(point_prior_scale_m > 0.0) || !std::isfinite(point_prior_scale_m)) {
     return fail("point_prior_scale_m must be > 0");
   }
+  if (recenter_min_points < 1) return fail("recenter_min_points must be >= 1");
+  if (recenter_iterations < 1) return fail("recenter_iterations must be >= 1");
+  if (!(recenter_max_pair_m > 0.0) || !std::isfinite(recenter_max_pair_m)) {
+    return fail("recenter_max_pair_m must be > 0");
+  }
   if (!(point_prior_full_points >= 1.0) || !std::isfinite(point_prior_full_points)) {
     return fail("point_prior_full_points must be >= 1");
   }
@@ -174,6 +179,7 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.recovery_sweeps = 0;
   base.reinit = false;
   base.noise_px = 0.0;
+  base.recenter = false;
   return base;
 }
 
@@ -435,15 +441,31 @@ bool Tracker::Refine(Eigen::VectorXd* q, double* cost) {
   return true;
 }
 
+bool Tracker::Recenter(Eigen::VectorXd* center, long* evaluations) {
+  if (!options_.recenter || prior_weight_ <= 0.0 || prior_points_.cols() < options_.recenter_min_points) return false;
+  Eigen::VectorXd fitted = FitPoseToPoints(model_, prior_points_, *center, options_.recenter_iterations,
+                                           options_.recenter_max_pair_m);
+  model_.ClampToLimits(&fitted);
+  if (!fitted.allFinite()) return false;
+  if (evaluations) *evaluations += 2;
+  if (!(Cost(fitted) < Cost(*center))) return false;
+  *center = std::move(fitted);
+  return true;
+}
+
 FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous) {
   const auto t0 = std::chrono::steady_clock::now();
   SetFrame(detections, frame);
-  SweepResult r = Sweep(previous, 1.0, static_cast<uint64_t>(frame));
+  Eigen::VectorXd center = previous;
+  long recenter_evaluations = 0;
+  const bool recentered = Recenter(&center, &recenter_evaluations);
+  SweepResult r = Sweep(center, 1.0, static_cast<uint64_t>(frame));
   FrameEstimate est;
+  est.recentered = recentered;
   est.frame = frame;
   est.q = std::move(r.q);
   est.fitness = r.cost;
-  est.evaluations = r.evaluations;
+  est.evaluations = r.evaluations + recenter_evaluations;
   est.stage_ms = r.stage_ms;
   if (options_.refine) {
     const auto t1 = std::chrono::steady_clock::now();

@@ -160,6 +160,19 @@ struct TrackerOptions {
   // (docs/LIKELIHOOD.md, "The noise model"). 1: a plain mean. >= 1.
   double point_prior_full_points = 10.0;
 
+  // Not in the paper (issue 10 part 5): before the stages, the search's
+  // centre is re-centred on the frame's triangulated points (the point
+  // prior's): articulated ICP (init.h FitPoseToPoints, one-to-one matches
+  // within recenter_max_pair_m, recenter_iterations rounds) from the
+  // prediction, clamped into the joint limits, replaces the prediction
+  // when it costs less. It follows motion faster than the motion model
+  // (12 fps, runs) and pulls a limb back onto its own points. Needs the
+  // point prior and at least recenter_min_points points.
+  bool recenter = false;
+  int recenter_min_points = 8;         // >= 1
+  int recenter_iterations = 4;         // >= 1
+  double recenter_max_pair_m = 0.15;   // > 0
+
   // Not in the paper: the observation model follows the detections' noise
   // (issue 10 part 2). noise_px < 0 (kNoiseAuto, the default): estimated
   // from the take as it is tracked (likelihood/noise.h: the residuals of
@@ -262,6 +275,7 @@ struct FrameEstimate {
   std::string status = "tracked";  // tracked | uncertain | lost | recovered
   bool reinitialised = false;      // the re-initialisation ran (and *q is its pose when it won)
   bool held = false;               // no detection at all: not searched, the last pose held
+  bool recentered = false;         // the search started at the re-centred pose (TrackerOptions::recenter)
   double noise_px = 0.0;           // the noise the frame was searched with (0: none, the options as set)
   int prior_points = 0;            // triangulated points of the point prior
 };
@@ -307,8 +321,12 @@ class Tracker {
   // extra sweeps from `previous` and from est->q; updates *est when one
   // of them costs less.
   void Recover(const Eigen::VectorXd& previous, FrameEstimate* est);
-  // SetFrame + Sweep(center, 1, frame) + Refine when enabled, timed: the
-  // tracker's step.
+  // TrackerOptions::recenter on the current frame: replaces *center by its
+  // fit to the point prior's points when that costs less; true then. The
+  // two costs compared are added to *evaluations (when given).
+  bool Recenter(Eigen::VectorXd* center, long* evaluations = nullptr);
+  // SetFrame + Recenter + Sweep(center, 1, frame) + Refine when enabled,
+  // timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
 
   // An extra cost term for the automatic initialisation (init.h): every

@@ -569,6 +569,36 @@ TEST(Tracker, EstimatesTheDetectionNoiseFromTheTake) {
   EXPECT_EQ(j["derived"]["gate_px"].get<double>(), o.likelihood.gate_px);
 }
 
+TEST(Tracker, RecenterFitsTheCentreToTheTriangulatedPoints) {
+  const auto fx = MakeFixture("builtin:walk", 0.2);
+  const BodyModel& model = *fx->model;
+  const Eigen::VectorXd truth = FitTakeToTruth(fx->take, model).poses.q[2];
+  TrackerOptions o;
+  o.recenter = true;
+  Tracker t(model, fx->take.rig, fx->take.info.fps, o);
+  t.SetFrame(fx->take.detections, 2);
+  ASSERT_GE(t.prior_points(), o.recenter_min_points);
+  // A centre 6 cm and 0.15 rad away is fitted back onto the points.
+  Eigen::VectorXd center = truth;
+  center[0] += 0.06;
+  center[3] += 0.15;
+  long evaluations = 0;
+  EXPECT_TRUE(t.Recenter(&center, &evaluations));
+  EXPECT_EQ(evaluations, 2);
+  BodyData a(model), b(model);
+  ForwardKinematics(model, center, &a);
+  ForwardKinematics(model, truth, &b);
+  EXPECT_LT((a.markers - b.markers).colwise().norm().mean(), 0.005);
+  // Off (the default), or without enough points: nothing.
+  o.recenter = false;
+  Tracker off(model, fx->take.rig, fx->take.info.fps, o);
+  off.SetFrame(fx->take.detections, 2);
+  Eigen::VectorXd same = truth;
+  same[0] += 0.06;
+  EXPECT_FALSE(off.Recenter(&same));
+  EXPECT_EQ(same[0], truth[0] + 0.06);
+}
+
 TEST(TrackOutput, SourceFramesReproduceTheModelsMarkers) {
   const auto fx = MakeFixture("builtin:jump", 0.4);
   const OracleFitResult fit = FitTakeToTruth(fx->take, *fx->model);
