@@ -34,7 +34,7 @@ struct NoiseEstimatorOptions {
   int min_views = 2;         // views a marker must pair in; >= 1
   int min_pairs = 8;         // a frame with fewer pairs adds nothing; >= 1
   int window = 25;           // frames of the running median; >= 1
-  double fit_factor = 1.15;  // residual -> noise (the fit's share, see above); > 0
+  double fit_factor = 1.3;    // residual -> noise (the fit's share, see above); > 0
   bool IsValid(std::string* error) const;
 };
 
