@@ -81,121 +81,125 @@ bool EvalOptions::IsValid(std::string* error) const {
   return true;
 }
 
-EvalResult Evaluate(const MarkerTrack& truth, const MarkerTrack& estimate,
-                    const EvalOptions& options) {
+EvalAccumulator::EvalAccumulator(const EvalOptions& options) : options_(options) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
-  const std::map<int, int> truth_index = IndexFrames(truth, options.truth_label);
-  const std::map<int, int> estimate_index = IndexFrames(estimate, options.estimate_label);
+  r_.threshold_mm = options.threshold_mm;
+  r_.num_markers = kNumMarkers;
+  marker_sum_.assign(kNumMarkers, 0.0);
+  marker_count_.assign(kNumMarkers, 0);
+}
 
-  EvalResult r;
-  r.threshold_mm = options.threshold_mm;
-  r.num_markers = kNumMarkers;
-  std::vector<std::pair<int, int>> common;  // (truth index, estimate index)
-  for (const auto& [frame, i] : truth_index) {
-    auto it = estimate_index.find(frame);
-    if (it == estimate_index.end()) {
-      r.missing_in_estimate.push_back(frame);
-    } else {
-      common.emplace_back(i, it->second);
+void EvalAccumulator::AddMissingInEstimate(int frame) { r_.missing_in_estimate.push_back(frame); }
+void EvalAccumulator::AddMissingInTruth(int frame) { r_.missing_in_truth.push_back(frame); }
+
+void EvalAccumulator::Add(int frame, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y) {
+  SWARMCAP_CHECK(x.cols() == kNumMarkers && y.cols() == kNumMarkers);
+  SWARMCAP_CHECK(r_.per_frame.empty() || frame > r_.per_frame.back().frame);
+  FrameEval fe;
+  fe.frame = frame;
+  double sum = 0, sum_matched = 0;
+  for (int m = 0; m < kNumMarkers; ++m) {
+    if (!x.col(m).allFinite()) continue;
+    ++fe.num_truth;
+    if (!y.col(m).allFinite()) continue;
+    ++fe.num_estimated;
+    const double e = 1000.0 * (x.col(m) - y.col(m)).norm();
+    sum += e;
+    all_errors_.push_back(e);
+    marker_sum_[m] += e;
+    ++marker_count_[m];
+    if (e < options_.threshold_mm) {
+      ++fe.matched;
+      sum_matched += e;
     }
   }
-  for (const auto& [frame, i] : estimate_index) {
-    if (!truth_index.count(frame)) r.missing_in_truth.push_back(frame);
+  if (fe.num_truth == 0) {
+    ++r_.frames_without_truth;
+  } else {
+    fe.mmta_pct = 100.0 * fe.matched / fe.num_truth;
+    frame_mmta_.push_back(fe.mmta_pct);
+    if (fe.num_estimated == 0) {
+      ++r_.frames_without_estimate;
+    } else {
+      fe.mean_mm = sum / fe.num_estimated;
+      frame_means_.push_back(fe.mean_mm);
+    }
+    if (fe.matched == 0) {
+      ++r_.frames_without_match;
+    } else {
+      fe.mmtp_mm = sum_matched / fe.matched;
+      frame_mmtp_.push_back(fe.mmtp_mm);
+    }
   }
-  if (!options.allow_missing) {
+  r_.truth_markers += fe.num_truth;
+  r_.estimated_markers += fe.num_estimated;
+  r_.matched_markers += fe.matched;
+  matched_sum_ += sum_matched;
+  r_.per_frame.push_back(fe);
+}
+
+EvalResult EvalAccumulator::Finish(int truth_frames, int estimate_frames) {
+  EvalResult r = std::move(r_);
+  if (!options_.allow_missing) {
     if (!r.missing_in_estimate.empty()) {
-      throw InputError(options.estimate_label, 0, "frame",
+      throw InputError(options_.estimate_label, 0, "frame",
                        fmt::format("{} frame(s) of the truth have no estimate ({}); allow "
                                    "missing frames to evaluate the common ones (swarmcap eval --allow-missing)",
-                                   r.missing_in_estimate.size(),
-                                   FramesPreview(r.missing_in_estimate)));
+                                   r.missing_in_estimate.size(), FramesPreview(r.missing_in_estimate)));
     }
     if (!r.missing_in_truth.empty()) {
-      throw InputError(options.truth_label, 0, "frame",
+      throw InputError(options_.truth_label, 0, "frame",
                        fmt::format("{} frame(s) of the estimate have no truth ({}); allow "
                                    "missing frames to evaluate the common ones (swarmcap eval --allow-missing)",
                                    r.missing_in_truth.size(), FramesPreview(r.missing_in_truth)));
     }
   }
-  if (common.empty()) {
-    throw InputError(options.estimate_label, 0, "frame",
-                     fmt::format("no frame in common with the truth ({} vs {} frames)",
-                                 estimate.size(), truth.size()));
+  if (r.per_frame.empty()) {
+    throw InputError(options_.estimate_label, 0, "frame",
+                     fmt::format("no frame in common with the truth ({} vs {} frames)", estimate_frames,
+                                 truth_frames));
   }
-
-  r.num_frames = static_cast<int>(common.size());
+  r.num_frames = static_cast<int>(r.per_frame.size());
   r.marker_names.reserve(kNumMarkers);
   for (int m = 0; m < kNumMarkers; ++m) r.marker_names.emplace_back(MarkerName(m));
-  std::vector<double> marker_sum(kNumMarkers, 0.0);
-  std::vector<int> marker_count(kNumMarkers, 0);
-  std::vector<double> frame_means, frame_mmta, frame_mmtp, all_errors;
-  double matched_sum = 0;
-  all_errors.reserve(common.size() * kNumMarkers);
-  r.per_frame.reserve(common.size());
-
-  for (const auto& [ti, ei] : common) {
-    const Eigen::Matrix3Xd& x = truth.positions[ti];
-    const Eigen::Matrix3Xd& y = estimate.positions[ei];
-    FrameEval fe;
-    fe.frame = truth.frames[ti];
-    double sum = 0, sum_matched = 0;
-    for (int m = 0; m < kNumMarkers; ++m) {
-      if (!x.col(m).allFinite()) continue;
-      ++fe.num_truth;
-      if (!y.col(m).allFinite()) continue;
-      ++fe.num_estimated;
-      const double e = 1000.0 * (x.col(m) - y.col(m)).norm();
-      sum += e;
-      all_errors.push_back(e);
-      marker_sum[m] += e;
-      ++marker_count[m];
-      if (e < options.threshold_mm) {
-        ++fe.matched;
-        sum_matched += e;
-      }
-    }
-    if (fe.num_truth == 0) {
-      ++r.frames_without_truth;
-    } else {
-      fe.mmta_pct = 100.0 * fe.matched / fe.num_truth;
-      frame_mmta.push_back(fe.mmta_pct);
-      if (fe.num_estimated == 0) {
-        ++r.frames_without_estimate;
-      } else {
-        fe.mean_mm = sum / fe.num_estimated;
-        frame_means.push_back(fe.mean_mm);
-      }
-      if (fe.matched == 0) {
-        ++r.frames_without_match;
-      } else {
-        fe.mmtp_mm = sum_matched / fe.matched;
-        frame_mmtp.push_back(fe.mmtp_mm);
-      }
-    }
-    r.truth_markers += fe.num_truth;
-    r.estimated_markers += fe.num_estimated;
-    r.matched_markers += fe.matched;
-    matched_sum += sum_matched;
-    r.per_frame.push_back(fe);
-  }
   r.missing_estimates = r.truth_markers - r.estimated_markers;
 
-  MeanStd(frame_means, &r.mean_mm, &r.std_mm);
-  r.mmta_pct = MeanOf(frame_mmta);
-  r.mmtp_mm = MeanOf(frame_mmtp);
+  MeanStd(frame_means_, &r.mean_mm, &r.std_mm);
+  r.mmta_pct = MeanOf(frame_mmta_);
+  r.mmtp_mm = MeanOf(frame_mmtp_);
 
-  MeanStd(all_errors, &r.pooled.mean_mm, &r.pooled.std_mm);
+  MeanStd(all_errors_, &r.pooled.mean_mm, &r.pooled.std_mm);
   r.pooled.mmta_pct =
-      r.truth_markers > 0 ? 100.0 * static_cast<double>(r.matched_markers) / r.truth_markers
-                          : kEvalNaN;
-  r.pooled.mmtp_mm = r.matched_markers > 0 ? matched_sum / r.matched_markers : kEvalNaN;
+      r.truth_markers > 0 ? 100.0 * static_cast<double>(r.matched_markers) / r.truth_markers : kEvalNaN;
+  r.pooled.mmtp_mm = r.matched_markers > 0 ? matched_sum_ / r.matched_markers : kEvalNaN;
 
   r.per_marker_mean_mm.resize(kNumMarkers);
   for (int m = 0; m < kNumMarkers; ++m) {
-    r.per_marker_mean_mm[m] = marker_count[m] > 0 ? marker_sum[m] / marker_count[m] : kEvalNaN;
+    r.per_marker_mean_mm[m] = marker_count_[m] > 0 ? marker_sum_[m] / marker_count_[m] : kEvalNaN;
   }
   return r;
+}
+
+EvalResult Evaluate(const MarkerTrack& truth, const MarkerTrack& estimate,
+                    const EvalOptions& options) {
+  EvalAccumulator acc(options);
+  const std::map<int, int> truth_index = IndexFrames(truth, options.truth_label);
+  const std::map<int, int> estimate_index = IndexFrames(estimate, options.estimate_label);
+  std::vector<std::pair<int, int>> common;  // (truth index, estimate index)
+  for (const auto& [frame, i] : truth_index) {
+    auto it = estimate_index.find(frame);
+    if (it == estimate_index.end()) {
+      acc.AddMissingInEstimate(frame);
+    } else {
+      common.emplace_back(i, it->second);
+    }
+  }
+  for (const auto& [frame, i] : estimate_index) {
+    if (!truth_index.count(frame)) acc.AddMissingInTruth(frame);
+  }
+  for (const auto& [ti, ei] : common) acc.Add(truth.frames[ti], truth.positions[ti], estimate.positions[ei]);
+  return acc.Finish(truth.size(), estimate.size());
 }
 
 nlohmann::json EvalResultToJson(const EvalResult& r) {

@@ -106,6 +106,29 @@ struct EvalResult {
 EvalResult Evaluate(const MarkerTrack& truth, const MarkerTrack& estimate,
                     const EvalOptions& options = {});
 
+// Evaluate one frame at a time (a long take: the tracks need not be held;
+// what it keeps per frame is the FrameEval and the markers' errors).
+// Add the common frames in ascending order and the frames missing from
+// either track; Finish throws as Evaluate does, and otherwise gives
+// Evaluate's result, bit for bit.
+class EvalAccumulator {
+ public:
+  explicit EvalAccumulator(const EvalOptions& options = {});  // UsageError when !options.IsValid()
+  void Add(int frame, const Eigen::Matrix3Xd& truth, const Eigen::Matrix3Xd& estimate);
+  void AddMissingInEstimate(int frame);
+  void AddMissingInTruth(int frame);
+  // truth_frames and estimate_frames: the tracks' sizes (for the message).
+  EvalResult Finish(int truth_frames, int estimate_frames);
+
+ private:
+  EvalOptions options_;
+  EvalResult r_;
+  std::vector<double> marker_sum_;
+  std::vector<int> marker_count_;
+  std::vector<double> frame_means_, frame_mmta_, frame_mmtp_, all_errors_;
+  double matched_sum_ = 0;
+};
+
 // Keys: frames, markers, mean_mm, std_mm, mmta_pct, mmtp_mm, pooled {mean_mm,
 // std_mm, mmta_pct, mmtp_mm}, per_marker_mean_mm {name: mm}, threshold_mm,
 // frames_without_match, missing_in_estimate [frames], missing_in_truth

@@ -783,25 +783,29 @@ MotionClip ReadBvh(const std::string& path, const MotionReadOptions& options) {
   return ParseBvh(ReadFileToString(path), path, options);
 }
 
-std::string BvhToString(const MotionClip& clip, int decimals) {
-  SWARMCAP_CHECK(decimals >= 0 && decimals <= 17);
-  const Skeleton& s = clip.skeleton;
-  const Motion& m = clip.motion;
-  SWARMCAP_CHECK(clip.info.metres_per_unit > 0);
-  SWARMCAP_CHECK(m.values.cols() == s.num_channels);
-  SWARMCAP_CHECK(m.frame_time_s > 0);
-  const double units_per_metre = 1.0 / clip.info.metres_per_unit;
-  const int nj = static_cast<int>(s.joints.size());
+struct BvhStreamWriter::Plan {
+  std::vector<std::vector<int>> children;
+  std::vector<int> order;  // depth-first, children in index order
+  std::vector<JointOut> joints;
+};
 
-  std::vector<std::vector<int>> children(nj);
+BvhStreamWriter::BvhStreamWriter(const Skeleton& skeleton, double metres_per_unit, int decimals)
+    : skeleton_(skeleton), decimals_(decimals) {
+  SWARMCAP_CHECK(decimals >= 0 && decimals <= 17);
+  SWARMCAP_CHECK(metres_per_unit > 0);
+  units_per_metre_ = 1.0 / metres_per_unit;
+  const Skeleton& s = skeleton_;
+  const int nj = static_cast<int>(s.joints.size());
+  auto plan = std::make_shared<Plan>();
+  std::vector<std::vector<int>>& children = plan->children;
+  children.resize(nj);
   std::vector<int> roots;
   for (int j = 0; j < nj; ++j) {
     const int p = s.joints[j].parent;
     SWARMCAP_CHECK(p < j);
     (p < 0 ? roots : children[p]).push_back(j);
   }
-  // Depth-first order, children in index order.
-  std::vector<int> order;
+  std::vector<int>& order = plan->order;
   order.reserve(nj);
   {
     std::vector<int> todo(roots.rbegin(), roots.rend());
@@ -812,11 +816,20 @@ std::string BvhToString(const MotionClip& clip, int decimals) {
       for (auto it = children[j].rbegin(); it != children[j].rend(); ++it) todo.push_back(*it);
     }
   }
-  std::vector<JointOut> plan(nj);
-  for (int j = 0; j < nj; ++j) plan[j] = PlanJoint(s.joints[j]);
+  plan->joints.resize(nj);
+  for (int j = 0; j < nj; ++j) plan->joints[j] = PlanJoint(s.joints[j]);
+  plan_ = std::move(plan);
+}
 
+std::string BvhStreamWriter::Header(int num_frames, double frame_time_s, size_t reserve_bytes) const {
+  SWARMCAP_CHECK(frame_time_s > 0);
+  const Skeleton& s = skeleton_;
+  const int decimals = decimals_;
+  const double units_per_metre = units_per_metre_;
+  const std::vector<std::vector<int>>& children = plan_->children;
+  const std::vector<JointOut>& plan = plan_->joints;
   std::string out;
-  out.reserve(4096 + static_cast<size_t>(m.num_frames()) * s.num_channels * (decimals + 6));
+  out.reserve(4096 + reserve_bytes);
   out += "HIERARCHY\n";
   std::vector<int> open;  // joints whose '}' is still to be written
   auto close_top = [&]() {
@@ -842,7 +855,7 @@ std::string BvhToString(const MotionClip& clip, int decimals) {
     AppendIndent(&out, depth);
     out += "}\n";
   };
-  for (int j : order) {
+  for (int j : plan_->order) {
     const SkeletonJoint& joint = s.joints[j];
     while (!open.empty() && open.back() != joint.parent) close_top();
     const int depth = static_cast<int>(open.size());
@@ -869,38 +882,57 @@ std::string BvhToString(const MotionClip& clip, int decimals) {
   while (!open.empty()) close_top();
 
   out += "MOTION\n";
-  out += fmt::format("Frames: {}\n", m.num_frames());
+  out += fmt::format("Frames: {}\n", num_frames);
   out += "Frame Time: ";
-  AppendShortest(&out, m.frame_time_s);
+  AppendShortest(&out, frame_time_s);
   out += '\n';
-  Eigen::VectorXd frame(s.num_channels);
+  return out;
+}
+
+void BvhStreamWriter::AppendFrame(const Eigen::VectorXd& frame, std::string* out_text) const {
+  SWARMCAP_CHECK(frame.size() == skeleton_.num_channels);
+  std::string& out = *out_text;
   static constexpr int kZyx[3] = {2, 1, 0};
+  bool first = true;
+  for (int j : plan_->order) {
+    const SkeletonJoint& joint = skeleton_.joints[j];
+    const JointOut& p = plan_->joints[j];
+    double euler[3] = {0, 0, 0};
+    if (p.bake) {
+      const Eigen::Matrix3d r = JointLocalTransform(joint, frame).linear();
+      MatrixToEuler(r, kZyx, euler);
+    }
+    int baked = 0;
+    for (size_t k = 0; k < p.channels.size(); ++k) {
+      if (!first) out += ' ';
+      first = false;
+      double v;
+      if (p.source[k] < 0) {
+        v = RadToDeg(euler[baked++]);
+      } else {
+        v = frame[joint.first_channel + p.source[k]];
+        v = IsRotation(p.channels[k]) ? RadToDeg(v) : v * units_per_metre_;
+      }
+      AppendFixed(&out, v, decimals_);
+    }
+  }
+  out += '\n';
+}
+
+std::string BvhToString(const MotionClip& clip, int decimals) {
+  SWARMCAP_CHECK(decimals >= 0 && decimals <= 17);
+  const Skeleton& s = clip.skeleton;
+  const Motion& m = clip.motion;
+  SWARMCAP_CHECK(clip.info.metres_per_unit > 0);
+  SWARMCAP_CHECK(m.values.cols() == s.num_channels);
+  SWARMCAP_CHECK(m.frame_time_s > 0);
+  const BvhStreamWriter writer(s, clip.info.metres_per_unit, decimals);
+  std::string out =
+      writer.Header(m.num_frames(), m.frame_time_s, static_cast<size_t>(m.num_frames()) * s.num_channels * (decimals + 6));
+  Eigen::VectorXd frame(s.num_channels);
   for (int f = 0; f < m.num_frames(); ++f) {
     frame = m.values.row(f).transpose();
-    bool first = true;
-    for (int j : order) {
-      const SkeletonJoint& joint = s.joints[j];
-      const JointOut& p = plan[j];
-      double euler[3] = {0, 0, 0};
-      if (p.bake) {
-        const Eigen::Matrix3d r = JointLocalTransform(joint, frame).linear();
-        MatrixToEuler(r, kZyx, euler);
-      }
-      int baked = 0;
-      for (size_t k = 0; k < p.channels.size(); ++k) {
-        if (!first) out += ' ';
-        first = false;
-        double v;
-        if (p.source[k] < 0) {
-          v = RadToDeg(euler[baked++]);
-        } else {
-          v = frame[joint.first_channel + p.source[k]];
-          v = IsRotation(p.channels[k]) ? RadToDeg(v) : v * units_per_metre;
-        }
-        AppendFixed(&out, v, decimals);
-      }
-    }
-    out += '\n';
+    writer.AppendFrame(frame, &out);
   }
   return out;
 }

@@ -62,6 +62,7 @@
 // World joint positions are preserved.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "swarmcap/body/skeleton.h"
@@ -81,6 +82,26 @@ MotionClip ParseBvh(const std::string& text, const std::string& file_name_for_er
 // The clip as BVH text, with `decimals` digits after the point for offsets
 // and motion values (frame time: shortest exact representation).
 std::string BvhToString(const MotionClip& clip, int decimals = 6);
+
+// BvhToString in pieces, for a motion written frame by frame (a long
+// take): the text is Header(frames, frame time) followed by AppendFrame of
+// every frame, byte for byte BvhToString's.
+class BvhStreamWriter {
+ public:
+  // The skeleton must outlive the writer.
+  BvhStreamWriter(const Skeleton& skeleton, double metres_per_unit, int decimals = 6);
+  // HIERARCHY ... up to the 'Frame Time:' line; reserve_bytes more reserved.
+  std::string Header(int num_frames, double frame_time_s, size_t reserve_bytes = 0) const;
+  // One frame's line (the skeleton's channel values, metres and radians).
+  void AppendFrame(const Eigen::VectorXd& frame, std::string* out) const;
+
+ private:
+  struct Plan;
+  const Skeleton& skeleton_;
+  int decimals_;
+  double units_per_metre_ = 1.0;
+  std::shared_ptr<const Plan> plan_;
+};
 
 // Writes BvhToString(clip, decimals) atomically (WriteFileAtomically).
 void WriteBvh(const MotionClip& clip, const std::string& path, int decimals = 6);

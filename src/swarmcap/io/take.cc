@@ -10,6 +10,7 @@
 
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/io/bvh.h"
+#include "swarmcap/io/take_stream.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/json.h"
 #include "swarmcap/util/text.h"
@@ -94,8 +95,22 @@ std::string JoinInts(const std::vector<int>& v) {
   return out;
 }
 
+// What FindTakeWarnings needs of the per-frame files, from the whole take in
+// memory or from the streaming scans (io/take_stream.h).
+struct TakeCounts {
+  int frames = 0, views = 0;
+  std::vector<long> per_view;         // detections per view
+  int frames_without_detections = 0;
+  int truth_frames = -1;              // -1: no truth.csv
+  std::vector<const Eigen::Matrix3Xd*> truth_sample;  // truth frames i = 0, step, 2 step, ... (step below)
+};
+
+// The truth frames the camera check samples: every step-th of n.
+int TruthSampleStep(int n) { return std::max(1, n / 50); }
+
 // The warnings of a take that reads without error (io/take.h TakeWarnings).
-TakeWarnings FindTakeWarnings(const Take& take, const std::string& dir, const DetectionsCsvStats& st) {
+TakeWarnings FindTakeWarnings(const TakeCounts& c, const Rig& rig, const std::string& dir,
+                              const DetectionsCsvStats& st) {
   TakeWarnings w;
   const std::string det = dir + "/detections.csv";
   w.duplicate_detections = st.duplicate_rows;
@@ -108,22 +123,14 @@ TakeWarnings FindTakeWarnings(const Take& take, const std::string& dir, const De
     w.lines.push_back(fmt::format("{}:{}: {} row(s) go back to an earlier frame (rows out of frame order)", det,
                                   st.first_out_of_order_line, st.out_of_order_rows));
   }
-  const int frames = take.detections.num_frames(), views = take.detections.num_views();
+  const int frames = c.frames, views = c.views;
   if (st.rows == 0 && frames > 0) {
     w.no_detections = true;
     w.lines.push_back(fmt::format("{}: holds only its header: no detection in any of the {} frames", det, frames));
   } else if (frames > 0) {
-    std::vector<long> per_view(views, 0);
-    for (int f = 0; f < frames; ++f) {
-      long in_frame = 0;
-      for (int v = 0; v < views; ++v) {
-        per_view[v] += take.detections.At(f, v).cols();
-        in_frame += take.detections.At(f, v).cols();
-      }
-      if (in_frame == 0) ++w.frames_without_detections;
-    }
+    w.frames_without_detections = c.frames_without_detections;
     for (int v = 0; v < views; ++v) {
-      if (per_view[v] == 0) w.empty_views.push_back(v);
+      if (c.per_view[v] == 0) w.empty_views.push_back(v);
     }
     if (!w.empty_views.empty()) {
       w.lines.push_back(fmt::format("{}: view(s) {} have no detection in any frame", det, JoinInts(w.empty_views)));
@@ -135,22 +142,20 @@ TakeWarnings FindTakeWarnings(const Take& take, const std::string& dir, const De
   }
   // A truth.csv for only some frames is valid (the evaluation covers those);
   // say so, since take.json's count may also be wrong.
-  if (take.truth && take.truth->size() < frames) {
-    w.frames_without_truth = frames - take.truth->size();
+  if (c.truth_frames >= 0 && c.truth_frames < frames) {
+    w.frames_without_truth = frames - c.truth_frames;
     w.lines.push_back(fmt::format("{}/truth.csv: holds {} of the {} frames of take.json; the evaluation covers "
                                   "only those",
-                                  dir, take.truth->size(), frames));
+                                  dir, c.truth_frames, frames));
   }
   // A camera that none of the truth markers projects into (sampled frames)
   // cannot help: it faces away, or sits inside or far from the volume.
-  if (take.truth && take.truth->size() > 0) {
-    const int n = take.truth->size();
-    const int step = std::max(1, n / 50);
-    for (int v = 0; v < take.rig.num_cameras(); ++v) {
-      const Camera& cam = take.rig.cameras[v];
+  if (c.truth_frames > 0) {
+    for (int v = 0; v < rig.num_cameras(); ++v) {
+      const Camera& cam = rig.cameras[v];
       bool sees = false;
-      for (int i = 0; i < n && !sees; i += step) {
-        const Eigen::Matrix3Xd& p = take.truth->positions[i];
+      for (size_t i = 0; i < c.truth_sample.size() && !sees; ++i) {
+        const Eigen::Matrix3Xd& p = *c.truth_sample[i];
         for (Eigen::Index m = 0; m < p.cols() && !sees; ++m) {
           if (!p.col(m).allFinite()) continue;
           Eigen::Vector2d px;
@@ -169,39 +174,109 @@ TakeWarnings FindTakeWarnings(const Take& take, const std::string& dir, const De
   return w;
 }
 
-}  // namespace
+// The counts of a take in memory.
+TakeCounts CountTake(const Take& take) {
+  TakeCounts c;
+  c.frames = take.detections.num_frames();
+  c.views = take.detections.num_views();
+  c.per_view.assign(c.views, 0);
+  for (int f = 0; f < c.frames; ++f) {
+    long in_frame = 0;
+    for (int v = 0; v < c.views; ++v) {
+      c.per_view[v] += take.detections.At(f, v).cols();
+      in_frame += take.detections.At(f, v).cols();
+    }
+    if (in_frame == 0) ++c.frames_without_detections;
+  }
+  if (take.truth) {
+    c.truth_frames = take.truth->size();
+    const int step = TruthSampleStep(c.truth_frames);
+    for (int i = 0; i < c.truth_frames; i += step) c.truth_sample.push_back(&take.truth->positions[i]);
+  }
+  return c;
+}
 
-Take ReadTake(const std::string& dir) {
+// take.json and cameras.json, cross-checked.
+void ReadTakeInfoAndRig(const std::string& dir, Take* take) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
     throw InputError(dir, 0, "", fs::exists(dir, ec) ? "is a file, not a take folder" : "no such take folder");
   }
-  Take take;
   const std::string info_path = dir + "/take.json";
-  take.info = ParseTakeInfo(info_path);
+  take->info = ParseTakeInfo(info_path);
   const std::string cam_path = dir + "/cameras.json";
-  take.rig = ReadCalibration(cam_path);
-  if (take.rig.num_cameras() != static_cast<int>(take.info.views.size())) {
+  take->rig = ReadCalibration(cam_path);
+  if (take->rig.num_cameras() != static_cast<int>(take->info.views.size())) {
     throw InputError(cam_path, 0, "cameras",
-                     "has " + std::to_string(take.rig.num_cameras()) + " cameras but take.json lists " +
-                         std::to_string(take.info.views.size()) + " views");
+                     "has " + std::to_string(take->rig.num_cameras()) + " cameras but take.json lists " +
+                         std::to_string(take->info.views.size()) + " views");
   }
-  for (size_t v = 0; v < take.info.views.size(); ++v) {
-    if (take.rig.cameras[v].name != take.info.views[v]) {
+  for (size_t v = 0; v < take->info.views.size(); ++v) {
+    if (take->rig.cameras[v].name != take->info.views[v]) {
       throw InputError(cam_path, 0, "cameras[" + std::to_string(v) + "].name",
-                       "is '" + take.rig.cameras[v].name + "' but take.json view " + std::to_string(v) +
-                           " is '" + take.info.views[v] + "'");
+                       "is '" + take->rig.cameras[v].name + "' but take.json view " + std::to_string(v) +
+                           " is '" + take->info.views[v] + "'");
     }
   }
+}
+
+bool HasTruthFile(const std::string& dir) {
+  std::error_code ec;
+  return fs::exists(fs::symlink_status(dir + "/truth.csv", ec));
+}
+
+}  // namespace
+
+Take ReadTake(const std::string& dir) {
+  Take take;
+  ReadTakeInfoAndRig(dir, &take);
   DetectionsCsvStats stats;
   take.detections = ReadDetectionsCsv(dir + "/detections.csv", take.info.num_frames,
                                       static_cast<int>(take.info.views.size()), &stats);
-  if (fs::exists(fs::symlink_status(dir + "/truth.csv", ec))) {
-    take.truth = ReadMarkerCsv(dir + "/truth.csv", take.info.num_frames);
+  if (HasTruthFile(dir)) take.truth = ReadMarkerCsv(dir + "/truth.csv", take.info.num_frames);
+  take.subject = ReadBvh(dir + "/subject.bvh", MotionReadOptions{"m", "", 120.0});
+  take.warnings = FindTakeWarnings(CountTake(take), take.rig, dir, stats);
+  return take;
+}
+
+std::optional<TakeHeader> ReadTakeHeader(const std::string& dir) {
+  TakeHeader h;
+  Take& take = h.take;
+  ReadTakeInfoAndRig(dir, &take);
+  const int frames = take.info.num_frames, views = static_cast<int>(take.info.views.size());
+  const DetectionsScan det = ScanDetectionsCsv(dir + "/detections.csv", frames, views);
+  if (!det.sorted) return std::nullopt;
+  TakeCounts c;
+  c.frames = frames;
+  c.views = views;
+  c.per_view = det.per_view;
+  c.frames_without_detections = det.frames_without_detections;
+  std::vector<Eigen::Matrix3Xd> sample;
+  if (HasTruthFile(dir)) {
+    const std::string truth_path = dir + "/truth.csv";
+    const MarkerScan ms = ScanMarkerCsv(truth_path, frames);
+    if (!ms.sorted) return std::nullopt;
+    h.truth_frames = ms.frames;
+    c.truth_frames = ms.frames;
+    // Frame 0 for --init truth, and the frames the camera check samples.
+    MarkerFrameReader reader(truth_path, frames);
+    const int step = TruthSampleStep(ms.frames);
+    int frame = 0;
+    Eigen::Matrix3Xd p;
+    for (int i = 0; reader.Next(&frame, &p); ++i) {
+      if (frame == 0) {
+        take.truth = MarkerTrack();
+        take.truth->frames.push_back(0);
+        take.truth->positions.push_back(p);
+      }
+      if (i % step == 0) sample.push_back(p);
+    }
+    for (const Eigen::Matrix3Xd& x : sample) c.truth_sample.push_back(&x);
+    if (!take.truth) take.truth = MarkerTrack();  // a truth.csv without frame 0
   }
   take.subject = ReadBvh(dir + "/subject.bvh", MotionReadOptions{"m", "", 120.0});
-  take.warnings = FindTakeWarnings(take, dir, stats);
-  return take;
+  take.warnings = FindTakeWarnings(c, take.rig, dir, det.stats);
+  return h;
 }
 
 void WriteTakeFiles(const Take& take, const OutputFolder& out) {

@@ -77,6 +77,19 @@ struct Take {
 // take.warnings.
 Take ReadTake(const std::string& dir);
 
+// A take whose per-frame files are to be streamed (io/take_stream.h): the
+// take as ReadTake gives it, but for detections (empty) and truth (only
+// frame 0, when truth.csv has it: an empty track otherwise; nullopt without
+// truth.csv). Every file is checked and the warnings are found as by
+// ReadTake, holding one frame at a time.
+struct TakeHeader {
+  Take take;
+  int truth_frames = 0;  // frames truth.csv holds
+};
+// std::nullopt when a row of detections.csv or truth.csv goes back to an
+// earlier frame (the file cannot be streamed: ReadTake it).
+std::optional<TakeHeader> ReadTakeHeader(const std::string& dir);
+
 // Writes a take folder by the output rule of io/output_folder.h (`rule.verb`
 // "synth" unless given): nothing half-written, only the take's files replaced.
 void WriteTake(const Take& take, const std::string& dir, const OutputRule& rule = OutputRule{"synth"});

@@ -13,11 +13,12 @@
 
 #include <fmt/format.h>
 
+#include "swarmcap/io/take_files_internal.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap {
-namespace {
+namespace take_files_internal {
 
 std::string JoinNames(const std::vector<std::string>& names) {
   std::string out;
@@ -27,6 +28,12 @@ std::string JoinNames(const std::vector<std::string>& names) {
   }
   return out;
 }
+
+}  // namespace take_files_internal
+
+using namespace take_files_internal;  // NOLINT: this file's own helpers
+
+namespace {
 
 // A CSV file split into lines, with header and field-count checks.
 class CsvFile {
@@ -93,7 +100,10 @@ class CsvFile {
   mutable std::vector<std::string> columns_;
 };
 
-// Parses an id in [0, limit) (limit < 0: no upper bound).
+}  // namespace
+
+namespace take_files_internal {
+
 int ParseId(std::string_view token, const std::string& path, int line, const char* column,
             int limit, const char* what) {
   const SourceLocation where{path, line, column};
@@ -116,6 +126,10 @@ std::string MarkerNameList() {
   }
   return out;
 }
+
+}  // namespace take_files_internal
+
+namespace {
 
 // Sorts frames ascending and applies the same permutation to values.
 template <typename T>
@@ -189,21 +203,21 @@ MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames) {
   return track;
 }
 
+void AppendMarkerCsvRows(int frame, const Eigen::Matrix3Xd& p, std::string* out) {
+  SWARMCAP_CHECK(p.cols() == kNumMarkers);
+  for (int m = 0; m < kNumMarkers; ++m) {
+    if (!p.col(m).allFinite()) continue;
+    fmt::format_to(std::back_inserter(*out), "{},{},{:.10f},{:.10f},{:.10f}\n", frame, MarkerName(m), p(0, m),
+                   p(1, m), p(2, m));
+  }
+}
+
 void WriteMarkerCsv(const std::string& path, const MarkerTrack& track) {
   SWARMCAP_CHECK(track.frames.size() == track.positions.size());
   CheckUniqueFrames(track.frames);
-  fmt::memory_buffer out;
-  fmt::format_to(std::back_inserter(out), "frame,marker,x,y,z\n");
-  for (int i = 0; i < track.size(); ++i) {
-    const Eigen::Matrix3Xd& p = track.positions[i];
-    SWARMCAP_CHECK(p.cols() == kNumMarkers);
-    for (int m = 0; m < kNumMarkers; ++m) {
-      if (!p.col(m).allFinite()) continue;
-      fmt::format_to(std::back_inserter(out), "{},{},{:.10f},{:.10f},{:.10f}\n", track.frames[i],
-                     MarkerName(m), p(0, m), p(1, m), p(2, m));
-    }
-  }
-  WriteFileAtomically(path, fmt::to_string(out));
+  std::string out = kMarkerCsvHeader;
+  for (int i = 0; i < track.size(); ++i) AppendMarkerCsvRows(track.frames[i], track.positions[i], &out);
+  WriteFileAtomically(path, out);
 }
 
 // ------------------------------------------------------------------ poses
@@ -247,43 +261,53 @@ PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q, int num_frame
   return track;
 }
 
+std::string PoseCsvHeader(int num_q) {
+  std::string out = "frame";
+  // An empty track still needs N for its header; with none, write q0 only.
+  for (int i = 0; i < std::max(num_q, 1); ++i) fmt::format_to(std::back_inserter(out), ",q{}", i);
+  out.push_back('\n');
+  return out;
+}
+
+void AppendPoseCsvRow(int frame, const Eigen::VectorXd& q, std::string* out) {
+  SWARMCAP_CHECK_MSG(q.allFinite(), "non-finite pose parameter");
+  fmt::format_to(std::back_inserter(*out), "{}", frame);
+  for (Eigen::Index k = 0; k < q.size(); ++k) fmt::format_to(std::back_inserter(*out), ",{:.9f}", q[k]);
+  out->push_back('\n');
+}
+
 void WritePoseCsv(const std::string& path, const PoseTrack& track) {
   SWARMCAP_CHECK(track.frames.size() == track.q.size());
   CheckUniqueFrames(track.frames);
   const int num_q = track.q.empty() ? 0 : static_cast<int>(track.q[0].size());
   SWARMCAP_CHECK_MSG(track.q.empty() || num_q >= 1, "a pose track needs at least one q");
-  fmt::memory_buffer out;
-  fmt::format_to(std::back_inserter(out), "frame");
-  // An empty track still needs N for its header; with none, write q0 only.
-  for (int i = 0; i < std::max(num_q, 1); ++i) fmt::format_to(std::back_inserter(out), ",q{}", i);
-  out.push_back('\n');
+  std::string out = PoseCsvHeader(num_q);
   for (int i = 0; i < track.size(); ++i) {
-    const Eigen::VectorXd& q = track.q[i];
-    SWARMCAP_CHECK(q.size() == num_q);
-    SWARMCAP_CHECK_MSG(q.allFinite(), "non-finite pose parameter");
-    fmt::format_to(std::back_inserter(out), "{}", track.frames[i]);
-    for (int k = 0; k < num_q; ++k) fmt::format_to(std::back_inserter(out), ",{:.9f}", q[k]);
-    out.push_back('\n');
+    SWARMCAP_CHECK(track.q[i].size() == num_q);
+    AppendPoseCsvRow(track.frames[i], track.q[i], &out);
   }
-  WriteFileAtomically(path, fmt::to_string(out));
+  WriteFileAtomically(path, out);
 }
 
 // ------------------------------------------------------------- detections
 
-Detections::Detections(int num_frames, int num_views)
-    : num_frames_(num_frames), num_views_(num_views) {
+Detections::Detections(int num_frames, int num_views) : Detections(num_frames, num_views, 0, num_frames) {}
+
+Detections::Detections(int num_frames, int num_views, int first_frame, int window_frames)
+    : num_frames_(num_frames), num_views_(num_views), first_frame_(first_frame), window_frames_(window_frames) {
   SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
-  points_.assign(static_cast<size_t>(num_frames) * num_views, Eigen::Matrix2Xd(2, 0));
+  SWARMCAP_CHECK(first_frame >= 0 && window_frames >= 0 && first_frame + window_frames <= std::max(num_frames, 0));
+  points_.assign(static_cast<size_t>(window_frames) * num_views, Eigen::Matrix2Xd(2, 0));
 }
 
 const Eigen::Matrix2Xd& Detections::At(int frame, int view) const {
-  SWARMCAP_CHECK(frame >= 0 && frame < num_frames_ && view >= 0 && view < num_views_);
-  return points_[static_cast<size_t>(frame) * num_views_ + view];
+  SWARMCAP_CHECK(frame >= first_frame_ && frame < first_frame_ + window_frames_ && view >= 0 && view < num_views_);
+  return points_[static_cast<size_t>(frame - first_frame_) * num_views_ + view];
 }
 
 Eigen::Matrix2Xd& Detections::Mutable(int frame, int view) {
-  SWARMCAP_CHECK(frame >= 0 && frame < num_frames_ && view >= 0 && view < num_views_);
-  return points_[static_cast<size_t>(frame) * num_views_ + view];
+  SWARMCAP_CHECK(frame >= first_frame_ && frame < first_frame_ + window_frames_ && view >= 0 && view < num_views_);
+  return points_[static_cast<size_t>(frame - first_frame_) * num_views_ + view];
 }
 
 long Detections::TotalCount() const {

@@ -49,22 +49,31 @@ struct PoseTrack {
 
 // 2-D detections of every frame and view: a 2 x K matrix of pixel positions
 // (K may be 0), in file order.
+// A window holds only frames [first_frame(), first_frame() + window_frames())
+// of a take of num_frames() frames (the streaming reader of io/take_stream.h);
+// At and Mutable of a frame outside it are a programmer error.
 class Detections {
  public:
   Detections() = default;
   Detections(int num_frames, int num_views);
+  // A window of `window_frames` frames from `first_frame` of a take of `num_frames` frames.
+  Detections(int num_frames, int num_views, int first_frame, int window_frames);
 
   int num_frames() const { return num_frames_; }
   int num_views() const { return num_views_; }
+  int first_frame() const { return first_frame_; }
+  int window_frames() const { return window_frames_; }
   const Eigen::Matrix2Xd& At(int frame, int view) const;
   Eigen::Matrix2Xd& Mutable(int frame, int view);
-  // Total number of detections over all frames and views.
+  // Total number of detections over all frames (of the window) and views.
   long TotalCount() const;
 
  private:
   int num_frames_ = 0;
   int num_views_ = 0;
-  std::vector<Eigen::Matrix2Xd> points_;  // frame-major
+  int first_frame_ = 0;
+  int window_frames_ = 0;
+  std::vector<Eigen::Matrix2Xd> points_;  // frame-major, from first_frame_
 };
 
 // Reads a markers/truth CSV. With num_frames >= 0, frame ids must be below it.
@@ -96,6 +105,11 @@ void WriteDetectionLabelsCsv(const std::string& path, const Detections& detectio
 // well-formed: sizes agree, 3 x kNumMarkers, frames >= 0 and unique.
 void WriteMarkerCsv(const std::string& path, const MarkerTrack& track);
 
+// One frame's rows of a markers CSV (WriteMarkerCsv's), appended to *out;
+// kMarkerCsvHeader is its first line.
+inline constexpr const char* kMarkerCsvHeader = "frame,marker,x,y,z\n";
+void AppendMarkerCsvRows(int frame, const Eigen::Matrix3Xd& positions, std::string* out);
+
 // Reads a poses CSV. N is taken from the header (at least one q column);
 // with expected_num_q >= 0 it must equal N; with num_frames >= 0 frame ids
 // must be below it.
@@ -103,6 +117,10 @@ PoseTrack ReadPoseCsv(const std::string& path, int expected_num_q = -1,
                       int num_frames = -1);
 // Checks (programmer error) equal sizes, finite values and unique frames >= 0.
 void WritePoseCsv(const std::string& path, const PoseTrack& track);
+
+// WritePoseCsv's header line for num_q parameters, and one frame's row.
+std::string PoseCsvHeader(int num_q);
+void AppendPoseCsvRow(int frame, const Eigen::VectorXd& q, std::string* out);
 
 // What a detections CSV holds that is valid but suspicious (each becomes a
 // warning of the take, io/take.h).

@@ -27,6 +27,10 @@ bool SmootherOptions::IsValid(std::string* error) const {
     if (!(w >= 0.0) || !std::isfinite(w)) return fail("smooth: velocity weights must be >= 0");
   }
   if (!(anchor_weight >= 0.0) || !std::isfinite(anchor_weight)) return fail("smooth: anchor_weight must be >= 0");
+  if (offline_window < 3) return fail("smooth: offline_window must be >= 3");
+  if (offline_margin < 0 || offline_margin >= offline_window - 1) {
+    return fail("smooth: offline_margin must be in [0, offline_window - 1)");
+  }
   if (outer_iterations < 1) return fail("smooth: outer_iterations must be >= 1");
   if (max_iterations < 1) return fail("smooth: max_iterations must be >= 1");
   return true;
@@ -455,6 +459,10 @@ nlohmann::json SmoothSummary::ToJson(const SmootherOptions& o, double fps) const
                                  {"joint_px_per_rad", o.velocity_weight_joint}};
   j["fps_scale"] = fps > 0.0 ? std::pow(fps / 25.0, 1.5) : 0.0;
   j["anchor_weight"] = o.anchor_weight;
+  if (mode == "offline") {
+    j["offline_window_frames"] = o.offline_window;
+    j["offline_margin_frames"] = o.offline_margin;
+  }
   j["outer_iterations"] = o.outer_iterations;
   j["max_iterations"] = o.max_iterations;
   j["frames"] = frames;
@@ -465,6 +473,162 @@ nlohmann::json SmoothSummary::ToJson(const SmootherOptions& o, double fps) const
   j["ms"] = ms;
   j["ms_per_frame"] = ms_per_frame;
   return j;
+}
+
+// ---- a take fed frame by frame ----
+
+struct StreamingSmoother::Entry {
+  int frame = 0;
+  FrameObservations obs;
+  Eigen::VectorXd tracked;
+  Eigen::VectorXd q;  // the smoothed pose (the latest solve's, or final)
+};
+
+StreamingSmoother::StreamingSmoother(const BodyModel& model, const Rig& rig, double fps,
+                                     const SmootherOptions& options, int num_frames)
+    : model_(model), rig_(rig), fps_(fps), options_(options), num_frames_(num_frames) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError(error);
+  SWARMCAP_CHECK(fps > 0.0);
+  SWARMCAP_CHECK(num_frames >= 0);
+  whole_ = num_frames <= options.offline_window;
+  summary_.mode = SmoothModeString(options);
+  summary_.lag = options.mode == SmoothMode::kFixedLag ? options.lag : 0;
+  summary_.frames = num_frames;
+  if (options.mode == SmoothMode::kFixedLag) lag_ = std::make_unique<FixedLagSmoother>(model, rig, fps, options);
+}
+
+StreamingSmoother::~StreamingSmoother() = default;
+
+std::vector<SmoothedFrame> StreamingSmoother::Push(const Detections& detections, int frame,
+                                                   const Eigen::VectorXd& tracked) {
+  SWARMCAP_CHECK(frame == next_frame_ && frame < num_frames_);
+  ++next_frame_;
+  std::vector<SmoothedFrame> out;
+  if (options_.mode == SmoothMode::kOff) {
+    out.push_back({frame, tracked});
+    return out;
+  }
+  if (detections.num_views() != rig_.num_cameras()) {
+    throw InputError("detections.csv", 0, "view",
+                     "the detections have " + std::to_string(detections.num_views()) + " views but the rig has " +
+                         std::to_string(rig_.num_cameras()));
+  }
+  const auto t0 = Clock::now();
+  auto e = std::make_unique<Entry>();
+  e->frame = frame;
+  e->obs.SetRig(rig_);
+  e->obs.set_gate_px(options_.gate_px);
+  e->obs.SetFrame(detections, frame);
+  e->tracked = tracked;
+  e->q = tracked;
+  buffer_.push_back(std::move(e));
+  if (options_.mode == SmoothMode::kOffline) {
+    if (!whole_ && static_cast<int>(buffer_.size()) == options_.offline_window) {
+      SolveWindow(options_.offline_window - options_.offline_margin, &out);
+    }
+  } else {
+    for (SmoothedFrame& f : lag_->Push(detections, frame, tracked)) {
+      const int i = f.frame - buffer_.front()->frame;
+      SWARMCAP_CHECK(i == finals_in_buffer_);
+      buffer_[i]->q = f.q;
+      ++finals_in_buffer_;
+      out.push_back(std::move(f));
+    }
+    // The objective E, a chunk of offline_window final frames at a time.
+    if (!whole_ && finals_in_buffer_ == options_.offline_window) Account(finals_in_buffer_);
+  }
+  ms_ += MsSince(t0);
+  return out;
+}
+
+void StreamingSmoother::SolveWindow(int count, std::vector<SmoothedFrame>* out) {
+  SmootherWindow w;
+  std::vector<Eigen::VectorXd> poses;
+  for (const auto& e : buffer_) {
+    w.obs.push_back(&e->obs);
+    w.tracked.push_back(e->tracked);
+    poses.push_back(e->q);
+  }
+  w.before = before_smoothed_;
+  const SmootherSolveSummary r = SolveSmoothingWindow(model_, fps_, options_, w, &poses);
+  ++summary_.solves;
+  summary_.solver_iterations += r.solver_iterations;
+  for (size_t i = 0; i < buffer_.size(); ++i) buffer_[i]->q = poses[i];
+  if (whole_) {
+    // The whole take as one problem: E is the solve's own.
+    summary_.cost_before = r.initial_cost;
+    summary_.cost_after = r.final_cost;
+  }
+  for (int i = 0; i < count; ++i) out->push_back({buffer_[i]->frame, buffer_[i]->q});
+  finals_in_buffer_ = count;
+  if (!whole_) Account(count);
+}
+
+void StreamingSmoother::Account(int count) {
+  SWARMCAP_CHECK(count <= finals_in_buffer_ && count <= static_cast<int>(buffer_.size()));
+  if (count == 0) return;
+  SmootherWindow w;
+  std::vector<Eigen::VectorXd> smoothed;
+  for (int i = 0; i < count; ++i) {
+    w.obs.push_back(&buffer_[i]->obs);
+    w.tracked.push_back(buffer_[i]->tracked);
+    smoothed.push_back(buffer_[i]->q);
+  }
+  // E of the whole take, a chunk at a time: each chunk's velocity prior
+  // starts at the triple centred on the last frame before it.
+  w.before = before_tracked_;
+  summary_.cost_before += SmoothingCost(model_, fps_, options_, w, w.tracked);
+  w.before = before_smoothed_;
+  summary_.cost_after += SmoothingCost(model_, fps_, options_, w, smoothed);
+  for (int i = std::max(0, count - 2); i < count; ++i) {
+    before_tracked_.push_back(buffer_[i]->tracked);
+    before_smoothed_.push_back(buffer_[i]->q);
+  }
+  while (before_tracked_.size() > 2) before_tracked_.erase(before_tracked_.begin());
+  while (before_smoothed_.size() > 2) before_smoothed_.erase(before_smoothed_.begin());
+  buffer_.erase(buffer_.begin(), buffer_.begin() + count);
+  finals_in_buffer_ -= count;
+}
+
+std::vector<SmoothedFrame> StreamingSmoother::Finish() {
+  SWARMCAP_CHECK(next_frame_ == num_frames_);
+  std::vector<SmoothedFrame> out;
+  if (options_.mode != SmoothMode::kOff && num_frames_ > 0) {
+    const auto t0 = Clock::now();
+    if (options_.mode == SmoothMode::kOffline) {
+      SolveWindow(static_cast<int>(buffer_.size()), &out);
+      ms_ += MsSince(t0);
+    } else {
+      for (SmoothedFrame& f : lag_->Finish()) {
+        const int i = f.frame - buffer_.front()->frame;
+        SWARMCAP_CHECK(i == finals_in_buffer_);
+        buffer_[i]->q = f.q;
+        ++finals_in_buffer_;
+        out.push_back(std::move(f));
+      }
+      ms_ += MsSince(t0);
+      summary_.solves = lag_->solves();
+      summary_.solver_iterations = lag_->solver_iterations();
+      if (whole_) {
+        // As SmoothTrackedPoses always did: E of the whole take at once.
+        SmootherWindow w;
+        std::vector<Eigen::VectorXd> smoothed;
+        for (const auto& e : buffer_) {
+          w.obs.push_back(&e->obs);
+          w.tracked.push_back(e->tracked);
+          smoothed.push_back(e->q);
+        }
+        summary_.cost_before = SmoothingCost(model_, fps_, options_, w, w.tracked);
+        summary_.cost_after = SmoothingCost(model_, fps_, options_, w, smoothed);
+      }
+    }
+    if (!whole_) Account(finals_in_buffer_);
+    buffer_.clear();
+  }
+  summary_.ms = ms_;
+  summary_.ms_per_frame = num_frames_ > 0 ? ms_ / num_frames_ : 0.0;
+  return out;
 }
 
 PoseTrack SmoothTrackedPoses(const BodyModel& model, const Rig& rig, const Detections& detections, double fps,
@@ -482,60 +646,36 @@ PoseTrack SmoothTrackedPoses(const BodyModel& model, const Rig& rig, const Detec
     SWARMCAP_CHECK(tracked.frames[i] >= 0 && tracked.frames[i] < detections.num_frames());
     SWARMCAP_CHECK(i == 0 || tracked.frames[i] == tracked.frames[i - 1] + 1);  // consecutive: the prior's dt
   }
-  SmoothSummary s;
-  s.mode = SmoothModeString(options);
-  s.lag = options.mode == SmoothMode::kFixedLag ? options.lag : 0;
-  s.frames = n;
   PoseTrack out = tracked;
   if (options.mode == SmoothMode::kOff || n == 0) {
-    if (summary) *summary = s;
+    if (summary) {
+      SmoothSummary s;
+      s.mode = SmoothModeString(options);
+      s.lag = options.mode == SmoothMode::kFixedLag ? options.lag : 0;
+      s.frames = n;
+      *summary = s;
+    }
     return out;
   }
-  // The whole take's observations, for the offline solve and for E.
-  std::vector<FrameObservations> obs(n);
-  SmootherWindow whole;
+  // The frames as the streaming smoother sees them (frame ids relative to the first).
+  const int first = tracked.frames[0];
+  StreamingSmoother smoother(model, rig, fps, options, n);
+  int next = 0;
+  auto take = [&](const std::vector<SmoothedFrame>& frames) {
+    for (const SmoothedFrame& f : frames) {
+      SWARMCAP_CHECK(f.frame + first == out.frames[next]);
+      out.q[next++] = f.q;
+    }
+  };
   for (int i = 0; i < n; ++i) {
-    obs[i].SetRig(rig);
-    obs[i].set_gate_px(options.gate_px);
+    const int f = tracked.frames[i];
+    Detections one(n, detections.num_views(), i, 1);
+    for (int v = 0; v < detections.num_views(); ++v) one.Mutable(i, v) = detections.At(f, v);
+    take(smoother.Push(one, i, tracked.q[i]));
   }
-  const auto t0 = Clock::now();
-  if (options.mode == SmoothMode::kOffline) {
-    for (int i = 0; i < n; ++i) {
-      obs[i].SetFrame(detections, tracked.frames[i]);
-      whole.obs.push_back(&obs[i]);
-    }
-    whole.tracked = tracked.q;
-    const SmootherSolveSummary r = SolveSmoothingWindow(model, fps, options, whole, &out.q);
-    s.ms = MsSince(t0);
-    s.solves = 1;
-    s.solver_iterations = r.solver_iterations;
-    s.cost_before = r.initial_cost;
-    s.cost_after = r.final_cost;
-  } else {
-    FixedLagSmoother lag(model, rig, fps, options);
-    int next = 0;
-    auto take = [&](const std::vector<SmoothedFrame>& frames) {
-      for (const SmoothedFrame& f : frames) {
-        SWARMCAP_CHECK(f.frame == out.frames[next]);
-        out.q[next++] = f.q;
-      }
-    };
-    for (int i = 0; i < n; ++i) take(lag.Push(detections, tracked.frames[i], tracked.q[i]));
-    take(lag.Finish());
-    SWARMCAP_CHECK(next == n);
-    s.ms = MsSince(t0);
-    s.solves = lag.solves();
-    s.solver_iterations = lag.solver_iterations();
-    for (int i = 0; i < n; ++i) {
-      obs[i].SetFrame(detections, tracked.frames[i]);
-      whole.obs.push_back(&obs[i]);
-    }
-    whole.tracked = tracked.q;
-    s.cost_before = SmoothingCost(model, fps, options, whole, tracked.q);
-    s.cost_after = SmoothingCost(model, fps, options, whole, out.q);
-  }
-  s.ms_per_frame = s.ms / n;
-  if (summary) *summary = s;
+  take(smoother.Finish());
+  SWARMCAP_CHECK(next == n);
+  if (summary) *summary = smoother.summary();
   return out;
 }
 

@@ -96,6 +96,19 @@ struct SmootherOptions {
   // Towards the tracker's pose: px per radian (or metre). >= 0.
   double anchor_weight = 0.5;
 
+  // kOffline on a long take: a take of at most offline_window frames is
+  // solved as one problem (the whole take); a longer one in windows of
+  // offline_window frames, one after the other: each window's first
+  // offline_window - offline_margin frames become final, the last
+  // offline_margin frames (the margin: they still lack their future) start
+  // the next window from their solved poses, and the last two final poses
+  // enter the next window's velocity prior as fixed poses. Memory is then
+  // bounded by the window, whatever the length of the take (the solve
+  // holds about 0.5 MB per frame). offline_window >= 3, 0 <= offline_margin
+  // < offline_window - 1.
+  int offline_window = 1000;
+  int offline_margin = 100;
+
   int outer_iterations = 3;  // associate + solve rounds; >= 1
   int max_iterations = 8;    // Ceres iterations per round (20 gave the same error); >= 1
 
@@ -183,7 +196,7 @@ struct SmoothSummary {
   std::string mode = "off";
   int lag = 0;                // kFixedLag only
   int frames = 0;
-  int solves = 0;             // Ceres problems solved (one per frame for lag, one for offline)
+  int solves = 0;             // Ceres problems solved (one per frame for lag, one per window for offline)
   int solver_iterations = 0;  // over all solves
   // E of the whole take (the offline objective) at the tracker's poses and
   // at the smoothed ones: the same function for both modes.
@@ -192,6 +205,48 @@ struct SmoothSummary {
   double ms = 0.0;            // the smoothing alone, all frames
   double ms_per_frame = 0.0;
   nlohmann::json ToJson(const SmootherOptions& options, double fps) const;
+};
+
+// The smoothing of a take fed frame by frame as it is tracked (frames 0,
+// 1, ..., num_frames - 1, in order): what SmoothTrackedPoses does, holding
+// a bounded number of frames (offline: one window, lag: lag + 1 frames and
+// offline_window frames for the objective E). Each Push and Finish return
+// the frames that became final, in order; summary() is complete after
+// Finish. The result equals SmoothTrackedPoses's, bit for bit.
+class StreamingSmoother {
+ public:
+  // `model` and `rig` must outlive it. UsageError for invalid options.
+  StreamingSmoother(const BodyModel& model, const Rig& rig, double fps, const SmootherOptions& options,
+                    int num_frames);
+  ~StreamingSmoother();
+  StreamingSmoother(const StreamingSmoother&) = delete;
+  StreamingSmoother& operator=(const StreamingSmoother&) = delete;
+
+  // Frame `frame` of `detections` (the next frame) and its tracked pose.
+  std::vector<SmoothedFrame> Push(const Detections& detections, int frame, const Eigen::VectorXd& tracked);
+  // After the last frame: the rest.
+  std::vector<SmoothedFrame> Finish();
+  const SmoothSummary& summary() const { return summary_; }
+
+ private:
+  struct Entry;
+  // Solves the buffered window (offline) and makes its first `count` frames final.
+  void SolveWindow(int count, std::vector<SmoothedFrame>* out);
+  // Adds E of the first `count` buffered frames (all final) to the summary and drops them.
+  void Account(int count);
+  const BodyModel& model_;
+  const Rig& rig_;
+  double fps_;
+  SmootherOptions options_;
+  int num_frames_;
+  bool whole_;  // the take fits one window: the objective is summed once, at the end, as SmoothTrackedPoses did
+  std::vector<std::unique_ptr<Entry>> buffer_;  // oldest first
+  int finals_in_buffer_ = 0;                    // the buffer's leading final frames
+  std::vector<Eigen::VectorXd> before_tracked_, before_smoothed_;  // the last two dropped frames' poses
+  std::unique_ptr<FixedLagSmoother> lag_;
+  int next_frame_ = 0;
+  double ms_ = 0.0;
+  SmoothSummary summary_;
 };
 
 // Smooths a tracked take (poses of frames 0 .. n-1 of `detections`, in

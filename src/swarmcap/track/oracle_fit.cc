@@ -120,6 +120,12 @@ OracleFitResult FitTakeToDetections(const Take& take, const DetectionLabels& lab
   return out;
 }
 
+std::string FramesCsvCells(int frame, double fitness, long evaluations, double ms) {
+  char buf[128];
+  std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f", frame, fitness, evaluations, ms);
+  return buf;
+}
+
 void WriteEstimateFiles(const OutputFolder& out, const PoseTrack& poses, const MarkerTrack& markers,
                         const std::vector<double>& fitness, const std::vector<long>& evaluations,
                         const std::vector<double>& ms, const nlohmann::json& summary,
@@ -135,10 +141,8 @@ void WriteEstimateFiles(const OutputFolder& out, const PoseTrack& poses, const M
   std::string frames = "frame,fitness,evaluations,ms";
   if (!extra_header.empty()) frames += "," + extra_header;
   frames += "\n";
-  char buf[128];
   for (int i = 0; i < poses.size(); ++i) {
-    std::snprintf(buf, sizeof(buf), "%d,%.9g,%ld,%.4f", poses.frames[i], fitness[i], evaluations[i], ms[i]);
-    frames += buf;
+    frames += FramesCsvCells(poses.frames[i], fitness[i], evaluations[i], ms[i]);
     if (!extra_header.empty()) frames += "," + extra_cells[i];
     frames += "\n";
   }

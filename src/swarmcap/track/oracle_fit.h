@@ -58,6 +58,8 @@ void WriteEstimateFolder(const std::string& dir, const PoseTrack& poses, const M
                          const std::vector<double>& fitness, const std::vector<long>& evaluations,
                          const std::vector<double>& ms, const nlohmann::json& summary,
                          const MotionClip* motion = nullptr, const OutputRule& rule = OutputRule{"fit"});
+// The first four cells of a frames.csv row: frame,fitness,evaluations,ms.
+std::string FramesCsvCells(int frame, double fitness, long evaluations, double ms);
 // The same files into a staged output (the caller checked early and
 // commits). extra_header (e.g. "support,reproj_px") is appended to
 // frames.csv's header and extra_cells[i] to row i, each after a comma.

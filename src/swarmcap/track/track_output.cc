@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/core.h>
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/io/bvh.h"
+#include "swarmcap/io/take_stream.h"
 #include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
@@ -228,6 +230,21 @@ nlohmann::json QualityJson(const TrackerOptions& options, const TrackResult& res
   return q;
 }
 
+namespace {
+
+constexpr const char* kQualityHeader = "support,reproj_px,status,unsupported";
+
+// A frame's quality cells of frames.csv (after its first four).
+std::string QualityCells(const FrameEstimate& f) {
+  std::string unsupported;
+  for (const std::string& p : f.quality.unsupported) unsupported += (unsupported.empty() ? "" : "|") + p;
+  return fmt::format("{:.4f},{},{},{}", f.quality.support,
+                     std::isfinite(f.quality.reproj_px) ? fmt::format("{:.3f}", f.quality.reproj_px) : "", f.status,
+                     unsupported);
+}
+
+}  // namespace
+
 void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const MotionClip& motion,
                      const nlohmann::json& summary) {
   SWARMCAP_CHECK(result.poses.size() == result.markers.size());
@@ -239,14 +256,10 @@ void WriteTrackFiles(const OutputFolder& out, const TrackResult& result, const M
     fitness.push_back(f.fitness);
     evaluations.push_back(f.evaluations);
     ms.push_back(f.ms);
-    std::string unsupported;
-    for (const std::string& p : f.quality.unsupported) unsupported += (unsupported.empty() ? "" : "|") + p;
-    quality.push_back(fmt::format("{:.4f},{},{},{}", f.quality.support,
-                                  std::isfinite(f.quality.reproj_px) ? fmt::format("{:.3f}", f.quality.reproj_px) : "",
-                                  f.status, unsupported));
+    quality.push_back(QualityCells(f));
   }
-  WriteEstimateFiles(out, result.poses, result.markers, fitness, evaluations, ms, summary, &motion,
-                     "support,reproj_px,status,unsupported", quality);
+  WriteEstimateFiles(out, result.poses, result.markers, fitness, evaluations, ms, summary, &motion, kQualityHeader,
+                     quality);
 }
 
 SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::string& mode) {
@@ -257,6 +270,141 @@ SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::s
   smooth.kernel_px = options.refine_options.huber_px;
   return smooth;
 }
+
+namespace {
+
+void FillTrackSummary(const Take& take, const std::string& take_dir, const TrackerOptions& options,
+                      const SmootherOptions& smoother, const BodyModel& model, TrackReport* report) {
+  report->summary = TrackSummaryJson(options, report->result, report->eval ? &*report->eval : nullptr);
+  report->summary["smooth"] = report->smooth.ToJson(smoother, take.info.fps);
+  report->summary["take"] = take_dir;
+  report->summary["lock_rule"] = LockRuleName(model.lock_rule());
+  report->summary["joint_mapping"] = model.mapping().method;
+  report->summary["take_warnings"] = take.warnings.ToJson();
+}
+
+EvalOptions TrackEvalOptions(const std::string& take_dir) {
+  EvalOptions eo;
+  eo.truth_label = take_dir + "/truth.csv";
+  eo.estimate_label = "track";
+  eo.allow_missing = true;  // a truth.csv may hold only some frames: evaluate those
+  return eo;
+}
+
+// --init truth needs the take's truth of frame 0: checked before the work.
+void CheckInitTruth(const Take& take, const std::string& take_dir, const TrackerOptions& options) {
+  if (options.init == "truth" && !take.truth) {
+    throw InputError(take_dir + "/truth.csv", 0, "",
+                     "--init truth needs the take's ground truth; this take has none (use --init auto)");
+  }
+  if (options.init == "truth" &&
+      std::find(take.truth->frames.begin(), take.truth->frames.end(), 0) == take.truth->frames.end()) {
+    throw InputError(take_dir + "/truth.csv", 0, "frame",
+                     "--init truth needs the truth of frame 0; this truth.csv has none (use --init auto)");
+  }
+}
+
+// TrackLoadedTake + WriteTrackFiles for a take read as it is tracked: the
+// detections a frame at a time, every output file written a frame at a
+// time (into the staging folder: nothing is in place before Commit), the
+// smoother in bounded windows (StreamingSmoother), the eval a frame at a
+// time. Only a small record per frame stays (the summary's medians and
+// percentiles, the quality ranges, the eval's per-frame errors). The
+// files are byte for byte those of the in-memory path.
+TrackReport TrackStreamingToFolder(const TakeHeader& header, const std::string& take_dir, const OutputFolder& out,
+                                   const TrackerOptions& options, const std::string& mapping_path,
+                                   const TrackProgress& progress, const SmootherOptions& smoother) {
+  const Take& take = header.take;
+  const int n = take.info.num_frames;
+  const int views = static_cast<int>(take.info.views.size());
+  const BodyModel model = BuildTakeBodyModel(take, mapping_path);
+  TrackReport report;
+  report.warnings = take.warnings;
+
+  DetectionsFrameReader detections(take_dir + "/detections.csv", n, views);
+  const Detections* current = nullptr;
+  TextFileWriter poses(out.Path("poses.csv")), markers(out.Path("markers.csv")), bvh(out.Path("motion.bvh")),
+      frames(out.Path("frames.csv"));
+  *poses.buffer() = PoseCsvHeader(kNumBodyParams);
+  *markers.buffer() = kMarkerCsvHeader;
+  *frames.buffer() = std::string("frame,fitness,evaluations,ms,") + kQualityHeader + "\n";
+  const MotionClip& subject = take.subject;
+  SWARMCAP_CHECK(subject.motion.num_frames() >= 1);
+  const BvhStreamWriter bvh_writer(subject.skeleton, subject.info.metres_per_unit);
+  *bvh.buffer() = bvh_writer.Header(n, 1.0 / take.info.fps);
+  const Eigen::VectorXd calibration = subject.motion.values.row(0).transpose();
+
+  std::optional<MarkerFrameReader> truth;
+  if (take.truth) truth.emplace(take_dir + "/truth.csv", n);
+  int truth_frame = -1;
+  Eigen::Matrix3Xd truth_positions;
+  bool truth_left = truth.has_value() && truth->Next(&truth_frame, &truth_positions);
+  EvalAccumulator eval(TrackEvalOptions(take_dir));
+
+  StreamingSmoother smooth(model, take.rig, take.info.fps, smoother, n);
+  BodyData data(model);
+  // A final frame: its rows of poses.csv, markers.csv and motion.bvh, and its eval.
+  auto emit = [&](int f, const Eigen::VectorXd& q, const Eigen::Matrix3Xd& m) {
+    AppendPoseCsvRow(f, q, poses.buffer());
+    poses.Flush();
+    AppendMarkerCsvRows(f, m, markers.buffer());
+    markers.Flush();
+    bvh_writer.AppendFrame(SourceFrameFromModelPose(model, subject.skeleton, calibration, q), bvh.buffer());
+    bvh.Flush();
+    if (!truth) return;
+    while (truth_left && truth_frame < f) truth_left = truth->Next(&truth_frame, &truth_positions);
+    if (truth_left && truth_frame == f) {
+      eval.Add(f, truth_positions, m);
+    } else {
+      eval.AddMissingInTruth(f);
+    }
+  };
+  auto emit_smoothed = [&](const std::vector<SmoothedFrame>& final_frames) {
+    for (const SmoothedFrame& s : final_frames) {
+      ForwardKinematics(model, s.q, &data);
+      emit(s.frame, s.q, data.markers);
+    }
+  };
+  std::vector<FrameEstimate> records;
+  TrackStream stream;
+  stream.frame = [&](int f) -> const Detections& {
+    current = &detections.Frame(f);
+    return *current;
+  };
+  stream.sink = [&](FrameEstimate&& est, const Eigen::Matrix3Xd& m) {
+    *frames.buffer() += FramesCsvCells(est.frame, est.fitness, est.evaluations, est.ms) + "," + QualityCells(est) + "\n";
+    frames.Flush();
+    if (smoother.mode == SmoothMode::kOff) {
+      emit(est.frame, est.q, m);
+    } else {
+      SWARMCAP_CHECK(current && current->first_frame() == est.frame);
+      emit_smoothed(smooth.Push(*current, est.frame, est.q));
+    }
+    // What the summary needs of the frame.
+    est.q.resize(0);
+    std::vector<std::string>().swap(est.quality.unsupported);
+    records.push_back(std::move(est));
+  };
+  report.result = TrackTake(take, model, options, progress, &stream);
+  if (smoother.mode != SmoothMode::kOff) emit_smoothed(smooth.Finish());  // off: nothing was pushed
+  if (smoother.mode != SmoothMode::kOff) report.smooth = smooth.summary();  // off: the default summary, as TrackLoadedTake
+  report.result.frames = std::move(records);
+  if (take.truth) report.eval = eval.Finish(header.truth_frames, n);
+  FillTrackSummary(take, take_dir, options, smoother, model, &report);
+  report.motion.skeleton = subject.skeleton;
+  report.motion.info = subject.info;
+  report.motion.motion.frame_time_s = 1.0 / take.info.fps;
+  report.motion.motion.values.resize(0, subject.skeleton.num_channels);
+  poses.Close();
+  markers.Close();
+  bvh.Close();
+  frames.Close();
+  WriteFileAtomically(out.Path("summary.json"),
+                      report.summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  return report;
+}
+
+}  // namespace
 
 TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path, const TrackProgress& progress,
@@ -274,19 +422,8 @@ TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const
       r.markers.positions[i] = data.markers;
     }
   }
-  if (take.truth) {
-    EvalOptions eo;
-    eo.truth_label = take_dir + "/truth.csv";
-    eo.estimate_label = "track";
-    eo.allow_missing = true;  // a truth.csv may hold only some frames: evaluate those
-    report.eval = Evaluate(*take.truth, report.result.markers, eo);
-  }
-  report.summary = TrackSummaryJson(options, report.result, report.eval ? &*report.eval : nullptr);
-  report.summary["smooth"] = report.smooth.ToJson(smoother, take.info.fps);
-  report.summary["take"] = take_dir;
-  report.summary["lock_rule"] = LockRuleName(model.lock_rule());
-  report.summary["joint_mapping"] = model.mapping().method;
-  report.summary["take_warnings"] = take.warnings.ToJson();
+  if (take.truth) report.eval = Evaluate(*take.truth, report.result.markers, TrackEvalOptions(take_dir));
+  FillTrackSummary(take, take_dir, options, smoother, model, &report);
   report.motion = EstimateMotionClip(model, take.subject, report.result.poses, take.info.fps);
   return report;
 }
@@ -302,19 +439,19 @@ TrackReport TrackTakeToFolder(const std::string& take_dir, const std::string& ou
   r.inputs.push_back(take_dir);
   if (!mapping_path.empty()) r.inputs.push_back(mapping_path);
   OutputFolder out(out_dir, r);
-  const Take take = ReadTake(take_dir);
-  if (options.init == "truth" && !take.truth) {
-    throw InputError(take_dir + "/truth.csv", 0, "",
-                     "--init truth needs the take's ground truth; this take has none (use --init auto)");
-  }
+  // A take whose rows are in frame order (as swarmcap writes them) is read
+  // and written as it is tracked, in bounded memory; any other is read whole.
   // A truth.csv may hold only some frames: the tracking is evaluated on
-  // those (TrackLoadedTake). --init truth needs frame 0's, checked here,
-  // before the work.
-  if (options.init == "truth" &&
-      std::find(take.truth->frames.begin(), take.truth->frames.end(), 0) == take.truth->frames.end()) {
-    throw InputError(take_dir + "/truth.csv", 0, "frame",
-                     "--init truth needs the truth of frame 0; this truth.csv has none (use --init auto)");
+  // those.
+  if (const std::optional<TakeHeader> header = ReadTakeHeader(take_dir)) {
+    CheckInitTruth(header->take, take_dir, options);
+    TrackReport report =
+        TrackStreamingToFolder(*header, take_dir, out, options, mapping_path, progress, smoother);
+    out.Commit();
+    return report;
   }
+  const Take take = ReadTake(take_dir);
+  CheckInitTruth(take, take_dir, options);
   TrackReport report = TrackLoadedTake(take, take_dir, options, mapping_path, progress, smoother);
   WriteTrackFiles(out, report.result, report.motion, report.summary);
   out.Commit();

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <deque>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -437,14 +438,20 @@ void Tracker::Recover(const Eigen::VectorXd& previous, FrameEstimate* est) {
 }
 
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
-                      const TrackProgress& progress) {
+                      const TrackProgress& progress, const TrackStream* stream) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
-  const int n = take.detections.num_frames();
+  // Streaming: the frames come from stream->frame and go to stream->sink.
+  const int n = stream ? take.info.num_frames : take.detections.num_frames();
   if (n <= 0) throw InputError("detections.csv", 0, "frame", "the take has no frame to track");
-  if (take.detections.num_views() != take.rig.num_cameras()) {
+  const Detections* window = &take.detections;
+  auto detections_of = [&](int f) -> const Detections& {
+    if (stream && (window == &take.detections || window->first_frame() != f)) window = &stream->frame(f);
+    return *window;
+  };
+  if (detections_of(0).num_views() != take.rig.num_cameras()) {
     throw InputError("detections.csv", 0, "view",
-                     "the detections have " + std::to_string(take.detections.num_views()) +
+                     "the detections have " + std::to_string(detections_of(0).num_views()) +
                          " views but cameras.json has " + std::to_string(take.rig.num_cameras()));
   }
   Tracker tracker(model, take.rig, take.info.fps, options);
@@ -458,17 +465,17 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   // The automatic initialisation is the six-stage annealed PSO's, whatever tracks.
   std::unique_ptr<Tracker> init_tracker;
   auto auto_init = [&](int frame) {
-    if (options.algorithm == "apso") return InitializeAuto(tracker, take.detections, frame);
+    if (options.algorithm == "apso") return InitializeAuto(tracker, detections_of(frame), frame);
     if (!init_tracker) {
       TrackerOptions init_options = options;
       init_options.algorithm = "apso";
       init_tracker = std::make_unique<Tracker>(model, take.rig, take.info.fps, init_options);
     }
-    return InitializeAuto(*init_tracker, take.detections, frame);
+    return InitializeAuto(*init_tracker, detections_of(frame), frame);
   };
   if (options.init == "truth") {
     out.init = InitializeFromTruth(take, model);
-    tracker.SetFrame(take.detections, 0);
+    tracker.SetFrame(detections_of(0), 0);
     out.init.cost = tracker.Cost(out.init.q);
   } else {
     out.init = auto_init(0);
@@ -477,7 +484,10 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   BodyData data(model);
   Eigen::VectorXd previous = out.init.q;
   Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
-  out.frames.reserve(n);
+  if (!stream) out.frames.reserve(n);
+  // The recovery's reference: (fitness, held) of the last kRecoveryWindow frames.
+  std::deque<std::pair<double, bool>> recent;
+  std::string previous_status;
   // Not for the filters: their particle set carries between frames, and
   // extra sweeps would advance it.
   const bool may_recover = options.recovery_sweeps > 0 && !FindTrackerAlgorithm(options.algorithm)->keeps_particles;
@@ -486,13 +496,14 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   int last_good = -1;      // the last frame that was not lost (the recovery's reference window)
   for (int f = 0; f < n; ++f) {
     long detections = 0;
-    for (int v = 0; v < take.detections.num_views(); ++v) detections += take.detections.At(f, v).cols();
+    const Detections& dets = detections_of(f);
+    for (int v = 0; v < dets.num_views(); ++v) detections += dets.At(f, v).cols();
     FrameEstimate est;
     if (detections == 0) {
       // Nothing to see: no search (every pose would score alike); the last
       // pose is held and flagged lost.
       const auto t0 = std::chrono::steady_clock::now();
-      tracker.SetFrame(take.detections, f);
+      tracker.SetFrame(dets, f);
       est.frame = f;
       est.q = previous;
       est.fitness = tracker.Cost(previous);
@@ -501,12 +512,14 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       est.ms = MsSince(t0);
     } else {
       const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
-      est = tracker.TrackFrame(take.detections, f, center);
+      est = tracker.TrackFrame(dets, f, center);
       if (may_recover && !lost && f > 0 && last_good >= 0) {
         // The reference: the lowest cost of the last kRecoveryWindow frames.
-        double reference = out.frames[last_good].fitness;
-        for (int k = std::max(0, last_good + 1 - kRecoveryWindow); k <= last_good; ++k) {
-          if (!out.frames[k].held) reference = std::min(reference, out.frames[k].fitness);
+        // (last_good is f - 1 here: the previous frame was not lost.)
+        SWARMCAP_CHECK(last_good == f - 1 && !recent.empty());
+        double reference = recent.back().first;
+        for (const auto& [fitness, held] : recent) {
+          if (!held) reference = std::min(reference, fitness);
         }
         if (est.fitness > options.recovery_ratio * reference + options.recovery_margin) tracker.Recover(previous, &est);
       }
@@ -514,7 +527,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
         // Re-initialise from the detections rather than search around a wrong pose.
         InitResult r = auto_init(f);
         r.frame = f;
-        tracker.SetFrame(take.detections, f);
+        tracker.SetFrame(dets, f);
         double cost = tracker.Cost(r.q);
         est.evaluations += r.evaluations + 1;
         if (options.refine) {
@@ -545,14 +558,21 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       lost = false;
       last_good = f;
     }
-    if (!est.held && !lost && f >= 1 && out.frames.back().status != "lost") before_previous = previous;
+    if (!est.held && !lost && f >= 1 && previous_status != "lost") before_previous = previous;
     if (lost) before_previous.resize(0);
     previous = est.q;
-    out.poses.frames.push_back(f);
-    out.poses.q.push_back(est.q);
-    out.markers.frames.push_back(f);
-    out.markers.positions.push_back(Eigen::Matrix3Xd(data.markers));
-    out.frames.push_back(std::move(est));
+    previous_status = est.status;
+    recent.emplace_back(est.fitness, est.held);
+    if (static_cast<int>(recent.size()) > kRecoveryWindow) recent.pop_front();
+    if (stream) {
+      stream->sink(std::move(est), data.markers);
+    } else {
+      out.poses.frames.push_back(f);
+      out.poses.q.push_back(est.q);
+      out.markers.frames.push_back(f);
+      out.markers.positions.push_back(Eigen::Matrix3Xd(data.markers));
+      out.frames.push_back(std::move(est));
+    }
     if (progress) progress(f + 1, n);
   }
   return out;

@@ -370,11 +370,23 @@ struct TrackResult {
 // Called after every frame with (frames done, total).
 using TrackProgress = std::function<void(int, int)>;
 
-// Initialises at frame 0 (options.init) and tracks every frame of the take.
+// A streaming run of TrackTake (a take too long to hold in memory): the
+// frames come from `frame` and go to `sink` as they are tracked.
+struct TrackStream {
+  // The detections holding frame f (at least f; asked in increasing f, and
+  // valid until the next call).
+  std::function<const Detections&(int frame)> frame;
+  // Every frame's estimate and model markers, in order; the TrackResult
+  // then holds no per-frame data (poses, markers and frames stay empty).
+  std::function<void(FrameEstimate&& estimate, const Eigen::Matrix3Xd& markers)> sink;
+};
+
+// Initialises at frame 0 (options.init) and tracks every frame of the take
+// (of take.detections, or take.info.num_frames frames from `stream`).
 // Throws UsageError for invalid options, InputError for a take it cannot
 // track (views that do not match the rig, no frame, init truth without
 // truth).
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
-                      const TrackProgress& progress = {});
+                      const TrackProgress& progress = {}, const TrackStream* stream = nullptr);
 
 }  // namespace swarmcap

@@ -145,6 +145,32 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
   }
 }
 
+TextFileWriter::TextFileWriter(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (!file_) throw InputError(path, 0, "", "cannot open file for writing");
+}
+
+TextFileWriter::~TextFileWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void TextFileWriter::Flush(bool force) {
+  SWARMCAP_CHECK(file_ != nullptr);
+  if (!force && buffer_.size() < (1u << 20)) return;
+  if (!buffer_.empty() && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size()) {
+    throw InputError(path_, 0, "", "write error");
+  }
+  buffer_.clear();
+}
+
+void TextFileWriter::Close() {
+  Flush(true);
+  const bool ok = std::fflush(file_) == 0;
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok || !closed) throw InputError(path_, 0, "", "write error");
+}
+
 std::vector<std::string> SplitLines(const std::string& text) {
   std::vector<std::string> lines;
   size_t start = 0;

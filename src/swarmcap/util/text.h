@@ -2,6 +2,7 @@
 // reader (BVH, ASF/AMC, CSV, calibration files).
 #pragma once
 
+#include <cstdio>
 #include <exception>
 #include <string>
 #include <string_view>
@@ -40,6 +41,28 @@ std::string EscapeForTerminal(std::string_view text, size_t max_chars, bool* cut
 // Writes `contents` to `path` atomically: a temporary file beside it is
 // written, flushed and renamed, so a failure never leaves half a file.
 void WriteFileAtomically(const std::string& path, const std::string& contents);
+
+// A file written piece by piece (an output too long to hold in memory):
+// text appended to buffer() goes to the file whenever it passes 1 MiB, and
+// Close() writes the rest and checks every write. The caller makes it
+// atomic by writing into a staging folder (io/output_folder.h): a file
+// never closed is never committed. InputError naming `path` on failure.
+class TextFileWriter {
+ public:
+  explicit TextFileWriter(const std::string& path);
+  ~TextFileWriter();
+  TextFileWriter(const TextFileWriter&) = delete;
+  TextFileWriter& operator=(const TextFileWriter&) = delete;
+  std::string* buffer() { return &buffer_; }
+  // Writes the buffer out when it holds 1 MiB or more.
+  void Flush(bool force = false);
+  void Close();
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::string buffer_;
+};
 
 // Splits on '\n', strips a trailing '\r' from every line (CRLF or LF).
 std::vector<std::string> SplitLines(const std::string& text);
