@@ -25,6 +25,10 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_consumer_test.sh ${PROJECT_BINARY_DIR}
                    $<TARGET_FILE:swarmcap> ${CMAKE_GENERATOR})
   set_tests_properties(package_consumer PROPERTIES TIMEOUT 300)
+  if(SWARMCAP_SANITIZE)  # the installed libraries are instrumented: the consumer links the runtimes
+    set_property(TEST package_consumer APPEND PROPERTY ENVIRONMENT
+                 "SWARMCAP_CONSUMER_LDFLAGS=-fsanitize=address,undefined")
+  endif()
 endif()
 
 # Inputs the fuzzers found (tests/data/fuzz/<reader>/), replayed through

@@ -4,6 +4,7 @@
 # -DCMAKE_PREFIX_PATH, track a small take with it and check that it reports
 # the same error as `swarmcap track` on the same take.
 # Usage: package_consumer_test.sh BUILD_DIR SWARMCAP_BINARY GENERATOR
+# SWARMCAP_CONSUMER_LDFLAGS: link flags of the consumer (the sanitizers, for a sanitized build).
 set -euo pipefail
 build_dir=$1
 swarmcap=$2
@@ -22,7 +23,7 @@ fi
 test -x "$prefix/bin/swarmcap" || { echo "FAIL: swarmcap not installed"; exit 1; }
 
 cmake -S "$src_dir/examples/consumer" -B "$work/consumer" -G "$generator" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$prefix" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+  -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_EXE_LINKER_FLAGS="${SWARMCAP_CONSUMER_LDFLAGS:-}" > "$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/consumer" > "$work/build.log" || { cat "$work/build.log"; exit 1; }
 
 "$swarmcap" synth --motion builtin:walk --frames 0:8 --out "$work/take" > /dev/null
