@@ -675,7 +675,12 @@ TEST(BvhShared, LongCmuClipParsesFast) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(clip.motion.num_frames(), 2752);
   EXPECT_EQ(clip.skeleton.num_channels, 96);
-  EXPECT_LT(seconds, 0.5);
+#if defined(__SANITIZE_ADDRESS__)
+  const double limit_s = 5.0;  // AddressSanitizer (scripts/test.sh --sanitize) runs several times slower
+#else
+  const double limit_s = 0.5;
+#endif
+  EXPECT_LT(seconds, limit_s);
   RecordProperty("parse_seconds", std::to_string(seconds));
 }
 
