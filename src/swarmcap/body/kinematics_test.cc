@@ -1,9 +1,7 @@
 #include "swarmcap/body/kinematics.h"
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <cstdlib>
 #include <new>
 #include <random>
@@ -161,30 +159,7 @@ TEST(Kinematics, DoesNotAllocate) {
   EXPECT_GT(g_allocations.load(), before);
 }
 
-TEST(Kinematics, FullFkIsFast) {
-  std::mt19937 rng(2);
-  const BodyModel model = MakeGenericModel(testing::AsfLikeSkeleton(), &rng);
-  BodyData data(model);
-  std::vector<Eigen::VectorXd> poses;
-  for (int i = 0; i < 64; ++i) poses.push_back(RandomPose(&rng));
-  const int n = 20000;
-  double sink = 0;
-  // CPU time of this process, so that other load on the machine counts less.
-  const std::clock_t c0 = std::clock();
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; ++i) {
-    ForwardKinematics(model, poses[i & 63], &data);
-    sink += data.markers(0, kLHand);
-  }
-  const double wall_us =
-      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() / n;
-  const double us = 1e6 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / n;
-  std::printf("full FK (14 joints, 19 markers): %.3f us CPU, %.3f us wall per pose (sink %g)\n",
-              us, wall_us, sink);
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(us, 10.0);  // loose (~1 us expected): shared CI machines
-#endif
-}
+// (The speed of the full forward kinematics is bench/: BM_ForwardKinematicsFull.)
 
 TEST(Kinematics, ModelPoseFromSourceFrameRoundTripsCanonicalAngles) {
   // q -> source frame (model joints only) -> q, for q with every middle

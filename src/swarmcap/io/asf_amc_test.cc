@@ -359,7 +359,9 @@ TEST(SharedCmuAsfAmc, EverySkeletonAndClipLoads) {
   }
 }
 
-TEST(SharedCmuAsfAmc, LongestClipParsesWellUnderASecond) {
+// The longest shared AMC parses whole; the time is recorded, not asserted
+// (speed is measured in benchmarks: a loaded machine fails timed unit tests).
+TEST(SharedCmuAsfAmc, LongestClipParses) {
   SWARMCAP_REQUIRE_SHARED_MOCAP(dir);
   const std::string asf = dir + "/cmu_s127.asf";
   const std::string amc = dir + "/cmu_s127_stretch-rom_t02.amc";
@@ -371,7 +373,7 @@ TEST(SharedCmuAsfAmc, LongestClipParsesWellUnderASecond) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(m.num_frames(), 1760);
-  EXPECT_LT(seconds, 0.5) << "parsing took " << seconds << " s";
+  RecordProperty("parse_seconds", std::to_string(seconds));
 }
 
 }  // namespace

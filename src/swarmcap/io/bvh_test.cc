@@ -686,7 +686,9 @@ TEST(BvhShared, AsfAmcClipIsBakedAndRoundTrips) {
   EXPECT_LT(worst, 1e-6);
 }
 
-TEST(BvhShared, LongCmuClipParsesFast) {
+// The longest shared CMU clip parses whole. Its parse time is recorded
+// (not asserted: a loaded machine would fail a timed unit test).
+TEST(BvhShared, LongCmuClipParses) {
   SWARMCAP_REQUIRE_SHARED_MOCAP(dir);
   const std::string path = dir + "/cmu_s01_jump_t01.bvh";
   const std::string text = ReadFileToString(path);
@@ -696,12 +698,6 @@ TEST(BvhShared, LongCmuClipParsesFast) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(clip.motion.num_frames(), 2752);
   EXPECT_EQ(clip.skeleton.num_channels, 96);
-#if defined(__SANITIZE_ADDRESS__)
-  const double limit_s = 5.0;  // AddressSanitizer (scripts/test.sh --sanitize) runs several times slower
-#else
-  const double limit_s = 0.5;
-#endif
-  EXPECT_LT(seconds, limit_s);
   RecordProperty("parse_seconds", std::to_string(seconds));
 }
 
