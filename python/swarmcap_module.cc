@@ -19,6 +19,7 @@
 #include "swarmcap/io/motion_io.h"
 #include "swarmcap/io/take.h"
 #include "swarmcap/io/take_files.h"
+#include "swarmcap/io/take_range.h"
 #include "swarmcap/synth/synthesize.h"
 #include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/track/track_output.h"
@@ -326,7 +327,7 @@ PYBIND11_MODULE(swarmcap, m) {
   m.def(
       "track",
       [](const py::object& take, uint64_t seed, const std::string& init, const std::string& mapping,
-         const std::string& smooth, const py::kwargs& kw) {
+         const std::string& smooth, const py::object& frames, const py::kwargs& kw) {
         const TrackerOptions o = TrackerOptionsFromKwargs(seed, init, kw);
         PyTake owned;
         const PyTake* t = nullptr;
@@ -337,16 +338,23 @@ PYBIND11_MODULE(swarmcap, m) {
           t = &take.cast<const PyTake&>();
         }
         const SmootherOptions smoother = TrackSmootherOptions(o, smooth);
+        // frames=(A, B): the CLI's --frames A:B (B exclusive; None: the whole take).
+        FrameRange range;
+        if (!frames.is_none()) {
+          const auto ab = frames.cast<std::pair<int, int>>();
+          range = ResolveFrameRange(FrameRange{ab.first, ab.second}, t->take.info.num_frames);
+        }
         PyTrackResult r;
         {
           py::gil_scoped_release release;
-          r.report = TrackLoadedTake(t->take, t->dir, o, mapping, {}, smoother);
+          r.report = TrackLoadedTake(t->take, t->dir, o, mapping, {}, smoother, range);
         }
         return r;
       },
-      "take"_a, "seed"_a = 1, "init"_a = "auto", "mapping"_a = "", "smooth"_a = "offline",
+      "take"_a, "seed"_a = 1, "init"_a = "auto", "mapping"_a = "", "smooth"_a = "offline", "frames"_a = py::none(),
       "Tracks a take (a Take or a folder) as `swarmcap track` does: the same seed and options give the\n"
-      "CLI's markers.csv exactly. smooth='off'|'lag:N'|'offline' (the CLI's default). Options as the\n"
+      "CLI's markers.csv exactly. smooth='off'|'lag:N'|'offline' (the CLI's default). frames=(A, B):\n"
+      "only frames A..B-1, as --frames A:B (the result keeps the take's frame numbers). Options as the\n"
       "CLI's: algorithm=, likelihood=, config=, threads=, paper=True, point_prior=, recovery_sweeps=,\n"
       "refine=, prediction=. Returns a TrackResult.");
 

@@ -100,6 +100,20 @@ def test_track_equals_cli_markers_csv(take_dir, tmp_path):
     assert [float(row["support"]) for row in rows] == pytest.approx(r.frames["support"], abs=1e-4)
 
 
+def test_track_frames_equals_cli_frames(take_dir, tmp_path):
+    out = str(tmp_path / "track_frames")
+    subprocess.run([CLI, "track", "--take", take_dir, "--out", out, "--seed", "3", "--init", "truth",
+                    "--frames", "2:5", "--quiet"], check=True, capture_output=True)
+    r = swarmcap.track(take_dir, seed=3, init="truth", frames=(2, 5))
+    assert list(r.frames["frame"]) == [2, 3, 4]
+    mine = str(tmp_path / "py_markers.csv")
+    r.write_markers_csv(mine)
+    with open(mine) as a, open(os.path.join(out, "markers.csv")) as b:
+        assert a.read() == b.read()
+    with pytest.raises(swarmcap.UsageError):
+        swarmcap.track(take_dir, frames=(4, 99))
+
+
 def test_track_from_take_object_is_deterministic(take_dir):
     take = swarmcap.read_take(take_dir)
     a = swarmcap.track(take, seed=5, init="truth")

@@ -14,6 +14,7 @@
 #include "swarmcap/body/builtin_skeleton.h"
 #include "swarmcap/body/joint_mapping.h"
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/geometry/rigid.h"
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/json.h"
@@ -237,16 +238,6 @@ Eigen::Matrix3d AxisRotationToYUp(int axis, bool negative, std::string* name) {
   return r;
 }
 
-// Kabsch: R, t with dst ~ R src + t.
-void RigidFit(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, Eigen::Matrix3d* r, Eigen::Vector3d* t) {
-  const Eigen::Vector3d cs = src.rowwise().mean(), cd = dst.rowwise().mean();
-  const Eigen::Matrix3d h = (src.colwise() - cs) * (dst.colwise() - cd).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) d(2, 2) = -1;
-  *r = svd.matrixV() * d * svd.matrixU().transpose();
-  *t = cd - *r * cs;
-}
 
 ceres::Solver::Options SolverOptions(int max_iterations) {
   ceres::Solver::Options so;
@@ -522,7 +513,7 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
         }
         Eigen::Matrix3d r;
         Eigen::Vector3d t;
-        RigidFit(src, dst, &r, &t);
+        RigidAlign(src, dst, &r, &t);
         poses[fi].setZero();
         poses[fi].head<3>() = t;
         MatrixToEuler(r, chain.order[0].data(), poses[fi].data() + 3);

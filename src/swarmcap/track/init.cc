@@ -10,6 +10,7 @@
 
 #include <Eigen/SVD>
 
+#include "swarmcap/geometry/rigid.h"
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/epipolar.h"
 #include "swarmcap/geometry/rotation.h"
@@ -103,16 +104,6 @@ double FeetForward(const Eigen::Matrix3Xd& m) {
   return sum;
 }
 
-// Rigid transform (R, t) minimising sum |R src_k + t - dst_k|^2 (Kabsch).
-void Kabsch(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, Eigen::Matrix3d* r, Eigen::Vector3d* t) {
-  const Eigen::Vector3d cs = src.rowwise().mean(), cd = dst.rowwise().mean();
-  const Eigen::Matrix3d h = (src.colwise() - cs) * (dst.colwise() - cd).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0) d(2, 2) = -1;
-  *r = svd.matrixV() * d * svd.matrixU().transpose();
-  *t = cd - *r * cs;
-}
 
 constexpr int kTorsoMarkers[6] = {kLHip, kRHip, kNeck, kPelvis, kLShoulder, kRShoulder};
 // Chains hanging from the torso: anchor first.
@@ -174,7 +165,7 @@ std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::M
         Eigen::Vector3d tr;
         Eigen::Matrix3Xd dst(3, 3);
         dst << points.col(i), points.col(j), points.col(k);
-        Kabsch(tmpl.leftCols(3), dst, &r, &tr);
+        RigidAlign(tmpl.leftCols(3), dst, &r, &tr);
         int found = 3;
         for (int m = 3; m < 6; ++m) {
           // The spine bends: the pelvis and shoulders are looked for farther
@@ -200,7 +191,7 @@ std::vector<Eigen::Matrix3Xd> LabelPoints(const BodyModel& model, const Eigen::M
           src.col(c) = tmpl.col(m);
           dst2.col(c++) = points.col(t.label[m]);
         }
-        Kabsch(src, dst2, &r, &tr);
+        RigidAlign(src, dst2, &r, &tr);
         double sum2 = 0;
         for (int m = 0; m < 6; ++m) {
           t.at[m] = r * tmpl.col(m) + tr;
