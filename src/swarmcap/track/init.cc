@@ -10,9 +10,9 @@
 
 #include <Eigen/SVD>
 
-#include "swarmcap/geometry/rigid.h"
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/epipolar.h"
+#include "swarmcap/geometry/rigid.h"
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/geometry/triangulation.h"
 #include "swarmcap/optim/marker_fit.h"
