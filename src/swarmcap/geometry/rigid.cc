@@ -1,5 +1,6 @@
 #include "swarmcap/geometry/rigid.h"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 
 #include "swarmcap/util/error.h"
