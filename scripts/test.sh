@@ -51,8 +51,9 @@ sanitized() {
   local exclude='^view_browser_test$'
   if [ "$1" = subset ]; then
     cmake --build "$dir" -j "$(nproc)" --target "${SANITIZE_SUBSET[@]}"
-    # Targets not built show up as <target>_NOT_BUILT; the add_test() ones need the whole build.
-    exclude='_NOT_BUILT$|^view_browser_test$|^package_consumer$|^python_tests$'
+    # Targets not built show up as <target>_NOT_BUILT; the add_test() ones (package_consumer, python_tests,
+    # blender_bvh_check, view_browser_test) need the whole build.
+    exclude='_NOT_BUILT$|^view_browser_test$|^package_consumer$|^python_tests$|^blender_bvh_check$'
   else
     cmake --build "$dir" -j "$(nproc)"
   fi
