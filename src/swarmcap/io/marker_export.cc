@@ -72,7 +72,7 @@ std::string TrcToString(const MarkerTable& t, const std::string& units, const st
   out += "\n";
   const char* number = units == "mm" ? "\t{:.6f}" : "\t{:.9f}";
   for (int r = 0; r < t.rows(); ++r) {
-    out += fmt::format("{}\t{:.8f}", t.first_frame + r + 1, r / t.fps);
+    out += fmt::format("{}\t{:.8f}", t.first_frame + r + 1, (t.first_frame + r) / t.fps);  // the frame's time in the take
     const Eigen::Matrix3Xd& p = t.positions[static_cast<size_t>(r)];
     for (int m = 0; m < n; ++m) {
       if (!p.col(m).allFinite()) {
@@ -152,7 +152,7 @@ std::string WideCsvToString(const MarkerTable& t) {
   std::string out = WideCsvHeader(t) + "\n";
   const int n = static_cast<int>(t.names.size());
   for (int r = 0; r < t.rows(); ++r) {
-    out += fmt::format("{},{:.8f}", t.first_frame + r, r / t.fps);
+    out += fmt::format("{},{:.8f}", t.first_frame + r, (t.first_frame + r) / t.fps);
     const Eigen::Matrix3Xd& p = t.positions[static_cast<size_t>(r)];
     for (int m = 0; m < n; ++m) {
       if (!p.col(m).allFinite()) {

@@ -13,8 +13,9 @@
 namespace swarmcap {
 
 // Named 3-D trajectories on a regular frame grid: row r is frame
-// first_frame + r (0-based take frame ids, as markers.csv), time r / fps
-// after the first. Positions in metres; a NaN column is a missing sample.
+// first_frame + r (0-based take frame ids, as markers.csv), at time
+// (first_frame + r) / fps in the take (an estimate of --frames A:B starts at
+// A / fps, as its Frame# starts at A + 1). Positions in metres; a NaN column is a missing sample.
 struct MarkerTable {
   std::vector<std::string> names;
   int first_frame = 0;

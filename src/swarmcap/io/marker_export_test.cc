@@ -29,7 +29,7 @@ TEST(MarkerExport, TrcWithAGapRoundTrips) {
     const auto lines = SplitLines(text);
     ASSERT_EQ(lines.size(), 7u);
     EXPECT_EQ(lines[0], "PathFileType\t4\t(X/Y/Z)\ty.trc\tswarmcap");
-    EXPECT_TRUE(StartsWith(lines[6], "6\t0.01000000\t"));  // Frame# = frame + 1
+    EXPECT_TRUE(StartsWith(lines[6], "6\t0.05000000\t"));  // Frame# = frame + 1
     EXPECT_EQ(lines[6].substr(lines[6].size() - 3), "\t\t\t");  // b: three empty fields
     const MarkerTable r = ParseTrc(text, "y.trc");
     EXPECT_EQ(r.names, t.names);
@@ -73,7 +73,8 @@ TEST(MarkerExport, CsvAndC3d) {
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(lines[0], "frame,time,a_x,a_y,a_z,b_x,b_y,b_z");
   EXPECT_EQ(lines[0], WideCsvHeader(t));
-  EXPECT_TRUE(StartsWith(lines[1], "4,0.00000000,0.1000000000,0.2000000000,0.3000000000,1.0"));
+  // Frame 4 at 100 fps: 0.04 s in the take.
+  EXPECT_TRUE(StartsWith(lines[1], "4,0.04000000,0.1000000000,0.2000000000,0.3000000000,1.0"));
   EXPECT_EQ(lines[2].substr(lines[2].size() - 3), ",,,");
   const C3dData c = C3dFromMarkerTable(t, "mm");
   EXPECT_EQ(c.first_frame, 5);
