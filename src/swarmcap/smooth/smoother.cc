@@ -549,14 +549,20 @@ std::vector<SmoothedFrame> StreamingSmoother::Push(const Detections& detections,
   return out;
 }
 
-void StreamingSmoother::SolveWindow(int count, std::vector<SmoothedFrame>* out) {
+SmootherWindow StreamingSmoother::BufferedWindow(int count, std::vector<Eigen::VectorXd>* poses) const {
   SmootherWindow w;
-  std::vector<Eigen::VectorXd> poses;
-  for (const auto& e : buffer_) {
-    w.obs.push_back(&e->obs);
-    w.tracked.push_back(e->tracked);
-    poses.push_back(e->q);
+  poses->clear();
+  for (int i = 0; i < count; ++i) {
+    w.obs.push_back(&buffer_[i]->obs);
+    w.tracked.push_back(buffer_[i]->tracked);
+    poses->push_back(buffer_[i]->q);
   }
+  return w;
+}
+
+void StreamingSmoother::SolveWindow(int count, std::vector<SmoothedFrame>* out) {
+  std::vector<Eigen::VectorXd> poses;
+  SmootherWindow w = BufferedWindow(static_cast<int>(buffer_.size()), &poses);
   w.before = before_smoothed_;
   const SmootherSolveSummary r = SolveSmoothingWindow(model_, fps_, options_, w, &poses);
   ++summary_.solves;
@@ -575,13 +581,8 @@ void StreamingSmoother::SolveWindow(int count, std::vector<SmoothedFrame>* out) 
 void StreamingSmoother::Account(int count) {
   SWARMCAP_CHECK(count <= finals_in_buffer_ && count <= static_cast<int>(buffer_.size()));
   if (count == 0) return;
-  SmootherWindow w;
   std::vector<Eigen::VectorXd> smoothed;
-  for (int i = 0; i < count; ++i) {
-    w.obs.push_back(&buffer_[i]->obs);
-    w.tracked.push_back(buffer_[i]->tracked);
-    smoothed.push_back(buffer_[i]->q);
-  }
+  SmootherWindow w = BufferedWindow(count, &smoothed);
   // E of the whole take, a chunk at a time: each chunk's velocity prior
   // starts at the triple centred on the last frame before it.
   w.before = before_tracked_;
@@ -619,13 +620,8 @@ std::vector<SmoothedFrame> StreamingSmoother::Finish() {
       summary_.solver_iterations = lag_->solver_iterations();
       if (whole_) {
         // As SmoothTrackedPoses always did: E of the whole take at once.
-        SmootherWindow w;
         std::vector<Eigen::VectorXd> smoothed;
-        for (const auto& e : buffer_) {
-          w.obs.push_back(&e->obs);
-          w.tracked.push_back(e->tracked);
-          smoothed.push_back(e->q);
-        }
+        SmootherWindow w = BufferedWindow(static_cast<int>(buffer_.size()), &smoothed);
         summary_.cost_before = SmoothingCost(model_, fps_, options_, w, w.tracked);
         summary_.cost_after = SmoothingCost(model_, fps_, options_, w, smoothed);
       }

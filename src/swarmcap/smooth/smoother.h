@@ -235,6 +235,9 @@ class StreamingSmoother {
 
  private:
   struct Entry;
+  // The first `count` buffered frames as a window (no frames before it) and
+  // their current poses in *poses.
+  SmootherWindow BufferedWindow(int count, std::vector<Eigen::VectorXd>* poses) const;
   // Solves the buffered window (offline) and makes its first `count` frames final.
   void SolveWindow(int count, std::vector<SmoothedFrame>* out);
   // Adds E of the first `count` buffered frames (all final) to the summary and drops them.
