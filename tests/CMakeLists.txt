@@ -32,6 +32,13 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
                    ${PROJECT_BINARY_DIR}/blender_bvh_check)
   set_tests_properties(blender_bvh_check PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 900)
 
+  # swarmcap live: 1,000 frames streamed at 120 Hz over TCP (and 100 over stdin), every pose back, in
+  # order, equal to track's (scripts/live_stream.py).
+  add_test(NAME live_stream_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/live_stream_test.sh $<TARGET_FILE:swarmcap>
+                   ${PROJECT_BINARY_DIR}/live_stream_test)
+  set_tests_properties(live_stream_test PROPERTIES TIMEOUT 600)
+
   # The installed CMake package: install, build examples/consumer/ against it, run it.
   add_test(NAME package_consumer
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package_consumer_test.sh ${PROJECT_BINARY_DIR}

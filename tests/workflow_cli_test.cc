@@ -1,5 +1,5 @@
 // The command line of whole workflows, run as a user runs it: track
-// --frames, the pose parameters' names, info's format names, batch.
+// --frames, the pose parameters' names, info's format names, batch, live.
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -404,3 +404,36 @@ TEST(Batch, SlurmRunsAJobArrayOnALocalSlurm) {
 }
 
 }  // namespace
+
+// swarmcap live over stdin (the paced TCP run is live_stream_test): one
+// JSON line per frame, usage and input errors.
+TEST(Live, StdinGivesOneLinePerFrameAndRefusesBadUse) {
+  const std::string take = Tmp("live_take");
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.4 --out " + take).code, 0);
+  const std::string base = "live --cameras " + take + "/cameras.json --subject " + take + " --fps 25 --quiet";
+  const CliResult r = swarmcap::testing::RunShell(std::string(SWARMCAP_BINARY) + " " + base + " --stdin < " + take +
+                                                  "/detections.csv 2>/dev/null");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const std::vector<std::string> lines = Lines(r.out);
+  const int frames = nlohmann::json::parse(Get(take + "/take.json"))["frames"];
+  ASSERT_EQ(static_cast<int>(lines.size()), frames);
+  for (int f = 0; f < frames; ++f) {
+    const nlohmann::json j = nlohmann::json::parse(lines[f]);
+    EXPECT_EQ(j["frame"], f);
+    EXPECT_EQ(j["q"].size(), 45u);
+    EXPECT_EQ(j["markers"].size(), 19u);
+    EXPECT_TRUE(j["latency_ms"].get<double>() >= 0.0);
+  }
+  // Usage: exactly one source; no offline smoothing; a bad address.
+  EXPECT_EQ(RunCli(base + " < /dev/null").code, 2);
+  EXPECT_EQ(RunCli(base + " --stdin --listen 127.0.0.1:0 < /dev/null").code, 2);
+  EXPECT_EQ(RunCli(base + " --stdin --smooth offline < /dev/null").code, 2);
+  EXPECT_EQ(RunCli(base + " --listen localhost:x < /dev/null").code, 2);
+  // A bad line: exit 3 naming the stream, line and field; no input: exit 3.
+  const CliResult bad = swarmcap::testing::RunShell("printf '0,0,1,1\\n0,7,1,1\\n' | " + std::string(SWARMCAP_BINARY) +
+                                                    " " + base + " --stdin 2>&1 >/dev/null");
+  EXPECT_EQ(bad.code, 3);
+  EXPECT_NE(bad.out.find("stdin:2: field 'view': view 7 is not one of the 4 cameras"), std::string::npos) << bad.out;
+  EXPECT_EQ(RunCli(base + " --stdin < /dev/null").code, 3);
+  fs::remove_all(take);
+}

@@ -28,5 +28,6 @@ void AddExportCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);  // always registered; works only with the viewer (three.js)
 void AddSubjectCommand(CLI::App& app);
 void AddBatchCommand(CLI::App& app);  // track over a manifest: local pool, GNU parallel, Slurm
+void AddLiveCommand(CLI::App& app);   // detections in as they arrive, poses out as they are solved
 
 }  // namespace swarmcap::exe

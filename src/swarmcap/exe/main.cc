@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddViewCommand(app);
   swarmcap::exe::AddSubjectCommand(app);
   swarmcap::exe::AddBatchCommand(app);
+  swarmcap::exe::AddLiveCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -514,7 +514,9 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   if (!options.IsValid(&error)) throw UsageError(error);
   // Streaming: the frames come from stream->frame and go to stream->sink.
   const int n = stream ? take.info.num_frames : take.detections.num_frames();
-  if (n <= 0) throw InputError("detections.csv", 0, "frame", "the take has no frame to track");
+  if (n <= 0 || (stream && stream->has_frame && !stream->has_frame(0))) {
+    throw InputError("detections.csv", 0, "frame", "the take has no frame to track");
+  }
   const Detections* window = &take.detections;
   auto detections_of = [&](int f) -> const Detections& {
     if (stream && (window == &take.detections || window->first_frame() != f)) window = &stream->frame(f);
@@ -580,6 +582,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   int frames_lost = 0;     // frames with detections since it was lost
   int last_good = -1;      // the last frame that was not lost (the recovery's reference window)
   for (int f = 0; f < n; ++f) {
+    if (f > 0 && stream && stream->has_frame && !stream->has_frame(f)) break;
     long detections = 0;
     const Detections& dets = detections_of(f);
     for (int v = 0; v < dets.num_views(); ++v) detections += dets.At(f, v).cols();

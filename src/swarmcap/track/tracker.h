@@ -455,6 +455,10 @@ struct TrackStream {
   // Every frame's estimate and model markers, in order; the TrackResult
   // then holds no per-frame data (poses, markers and frames stay empty).
   std::function<void(FrameEstimate&& estimate, const Eigen::Matrix3Xd& markers)> sink;
+  // Optional, for a take of unknown length (swarmcap live): asked before
+  // frame f (f = 0, 1, ...) whether there is one; false ends the take there
+  // (at frame 0: InputError). Frames stay below take.info.num_frames.
+  std::function<bool(int frame)> has_frame;
 };
 
 // Initialises at frame 0 (options.init) and tracks every frame of the take
