@@ -363,36 +363,34 @@ bool AutoInitOptions::IsValid(std::string* error) const {
 
 std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detections& detections, int frame,
                                                      const TriangulationOptions& options) {
-  const int nv = rig.num_cameras();
-  SWARMCAP_CHECK(detections.num_views() == nv);
+  SWARMCAP_CHECK(detections.num_views() == rig.num_cameras());
   SWARMCAP_CHECK(frame >= 0 && frame < detections.num_frames());
-  // Undistorted detections, projection matrices and fundamental matrices.
-  std::vector<std::vector<Eigen::Vector2d>> px(nv);
+  FrameObservations obs;
+  obs.SetRig(rig);
+  obs.SetFrame(detections, frame);
+  return TriangulateDetections(obs, options);
+}
+
+std::vector<TriangulatedPoint> TriangulateDetections(const FrameObservations& obs, const TriangulationOptions& options) {
+  const int nv = obs.num_views();
+  // The frame's undistorted detections and every pair's epipolar distance
+  // come from obs (FrameObservations::SetFrame made them for the likelihood).
   std::vector<Matrix34d> proj(nv);
   for (int v = 0; v < nv; ++v) {
-    const Camera& cam = rig.cameras[v];
-    proj[v] = cam.ProjectionMatrix();
-    const Eigen::Matrix2Xd& d = detections.At(frame, v);
-    for (Eigen::Index k = 0; k < d.cols(); ++k) {
-      px[v].push_back(cam.HasDistortion() ? cam.Undistort(d.col(k)) : Eigen::Vector2d(d.col(k)));
+    const std::array<double, 12>& p = obs.projection(v);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 4; ++c) proj[v](r, c) = p[4 * r + c];
     }
   }
-  const double thr2 = options.reprojection_threshold_px * options.reprojection_threshold_px;
-  // The detection of view v nearest to the projection of x (undistorted), or -1.
+  auto px = [&](int v, int k) -> Eigen::Vector2d { return obs.undistorted(v).col(k); };
+  const double thr = options.reprojection_threshold_px;
+  const double epi2 = options.epipolar_threshold_px * options.epipolar_threshold_px;
+  // The detection of view v nearest to the projection of x (undistorted)
+  // within the reprojection threshold, or -1.
   auto support = [&](int v, const Eigen::Vector3d& x, double* d2_out) {
     Eigen::Vector2d p;
-    if (!rig.cameras[v].ProjectUndistorted(x, &p)) return -1;
-    int best = -1;
-    double best_d2 = thr2;
-    for (int k = 0; k < static_cast<int>(px[v].size()); ++k) {
-      const double d2 = (px[v][k] - p).squaredNorm();
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = k;
-      }
-    }
-    *d2_out = best_d2;
-    return best;
+    if (!obs.Project(v, x, &p)) return -1;
+    return obs.NearestWithin(v, p, thr, d2_out);
   };
 
   struct Candidate {
@@ -404,12 +402,11 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
   std::vector<Eigen::Vector2d> sel_px;
   for (int i = 0; i < nv; ++i) {
     for (int j = i + 1; j < nv; ++j) {
-      const Eigen::Matrix3d f = FundamentalMatrix(rig.cameras[i], rig.cameras[j]);
-      for (const Eigen::Vector2d& a : px[i]) {
-        for (const Eigen::Vector2d& b : px[j]) {
-          if (SymmetricEpipolarDistance(f, a, b) > options.epipolar_threshold_px) continue;
+      for (int ka = 0; ka < obs.num_detections(i); ++ka) {
+        for (int kb = 0; kb < obs.num_detections(j); ++kb) {
+          if (obs.PairDistance2(i, ka, j, kb) > epi2) continue;
           const Matrix34d pair_p[2] = {proj[i], proj[j]};
-          const Eigen::Vector2d pair_x[2] = {a, b};
+          const Eigen::Vector2d pair_x[2] = {px(i, ka), px(j, kb)};
           const TriangulationResult t = TriangulateDlt(pair_p, pair_x);
           if (!t.ok || !t.in_front_of_all) continue;
           // Every view that has a detection where the point projects.
@@ -420,7 +417,7 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
             const int k = support(v, t.point_world, &d2);
             if (k < 0) continue;
             sel_proj.push_back(proj[v]);
-            sel_px.push_back(px[v][k]);
+            sel_px.push_back(px(v, k));
           }
           if (static_cast<int>(sel_proj.size()) < options.min_views) continue;
           const TriangulationResult all = TriangulateDlt(sel_proj, sel_px);
@@ -455,7 +452,7 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
     return a.point.rms_px < b.point.rms_px;
   });
   std::vector<std::vector<bool>> taken(nv);
-  for (int v = 0; v < nv; ++v) taken[v].assign(px[v].size(), false);
+  for (int v = 0; v < nv; ++v) taken[v].assign(obs.num_detections(v), false);
   std::vector<TriangulatedPoint> out;
   const double merge2 = options.merge_distance_m * options.merge_distance_m;
   for (const Candidate& c : candidates) {
@@ -527,9 +524,9 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   InitResult out;
   out.mode = "auto";
 
-  // Where the subject stands.
-  const std::vector<TriangulatedPoint> points =
-      TriangulateDetections(tracker.rig(), detections, frame, ao.triangulation);
+  // Where the subject stands: the frame's detections as the tracker holds them.
+  tracker.SetFrame(detections, frame);
+  const std::vector<TriangulatedPoint> points = TriangulateDetections(tracker.observations(), ao.triangulation);
   out.triangulated_points = static_cast<int>(points.size());
   Eigen::VectorXd rest = model.RestPose();
   BodyData data(model);

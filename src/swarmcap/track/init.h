@@ -42,6 +42,7 @@
 namespace swarmcap {
 
 class Tracker;
+class FrameObservations;
 struct TrackerOptions;
 
 struct TriangulationOptions {
@@ -63,6 +64,13 @@ struct TriangulatedPoint {
 // are undistorted first). `detections` must have rig.num_cameras() views
 // (checked).
 std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detections& detections, int frame,
+                                                     const TriangulationOptions& options = {});
+// The same on a frame that `obs` holds (FrameObservations::SetFrame): its
+// undistorted detections, its table of pair epipolar distances and its
+// detection grids, so the tracker triangulates without undistorting and
+// pairing the detections a second time. The overload above prepares a
+// FrameObservations and calls this.
+std::vector<TriangulatedPoint> TriangulateDetections(const FrameObservations& obs,
                                                      const TriangulationOptions& options = {});
 
 // Labels unlabelled 3-D points (3 x P, e.g. TriangulateDetections) as the

@@ -50,6 +50,25 @@ TEST(TriangulateDetections, IgnoresClutterAndSurvivesMisses) {
   EXPECT_LE(far, 1);
 }
 
+TEST(TriangulateDetections, OnTheTrackersObservationsGivesTheSamePoints) {
+  // The tracker's FrameObservations answer the support queries from their
+  // gated grid (a likelihood's gate); the points must be those of a plain one.
+  const Take take = MakeTake("builtin:walk", 0.1, 40.0, 0.9);
+  FrameObservations obs;
+  obs.SetRig(take.rig);
+  obs.set_gate_px(25.0);
+  for (int f = 0; f < take.detections.num_frames(); ++f) {
+    obs.SetFrame(take.detections, f);
+    const std::vector<TriangulatedPoint> a = TriangulateDetections(obs);
+    const std::vector<TriangulatedPoint> b = TriangulateDetections(take.rig, take.detections, f);
+    ASSERT_EQ(a.size(), b.size()) << f;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].position, b[i].position) << f;
+      EXPECT_EQ(a[i].views, b[i].views) << f;
+    }
+  }
+}
+
 TEST(TriangulateDetections, NoDetectionsNoPoints) {
   Take take = MakeTake("builtin:walk", 0.1);
   for (int v = 0; v < take.detections.num_views(); ++v) take.detections.Mutable(0, v).resize(2, 0);

@@ -373,8 +373,7 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   SWARMCAP_CHECK(frame >= 0 && frame < detections.num_frames());
   obs_.SetFrame(detections, frame);
   if (options_.point_prior_weight > 0.0) {
-    const std::vector<TriangulatedPoint> pts =
-        TriangulateDetections(rig_, detections, frame, options_.auto_init.triangulation);
+    const std::vector<TriangulatedPoint> pts = TriangulateDetections(obs_, options_.auto_init.triangulation);
     Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
     for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i].position;
     SetPointPrior(m, options_.point_prior_scale_m, options_.point_prior_weight);
