@@ -424,6 +424,17 @@ TEST(Live, StdinGivesOneLinePerFrameAndRefusesBadUse) {
     EXPECT_EQ(j["markers"].size(), 19u);
     EXPECT_TRUE(j["latency_ms"].get<double>() >= 0.0);
   }
+  // lag:N: every frame still comes, each smoothed, in order.
+  const CliResult lag = swarmcap::testing::RunShell(std::string(SWARMCAP_BINARY) + " " + base +
+                                                    " --smooth lag:2 --stdin < " + take + "/detections.csv 2>/dev/null");
+  ASSERT_EQ(lag.code, 0) << lag.out;
+  const std::vector<std::string> lag_lines = Lines(lag.out);
+  ASSERT_EQ(static_cast<int>(lag_lines.size()), frames);
+  for (int f = 0; f < frames; ++f) {
+    const nlohmann::json j = nlohmann::json::parse(lag_lines[f]);
+    EXPECT_EQ(j["frame"], f);
+    EXPECT_TRUE(j["smoothed"].get<bool>());
+  }
   // Usage: exactly one source; no offline smoothing; a bad address.
   EXPECT_EQ(RunCli(base + " < /dev/null").code, 2);
   EXPECT_EQ(RunCli(base + " --stdin --listen 127.0.0.1:0 < /dev/null").code, 2);
