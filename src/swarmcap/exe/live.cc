@@ -111,16 +111,7 @@ MotionClip ReadSubject(const LiveArgs& a) {
 void RunLiveCommand(LiveArgs& a) {
   TrackerOptions& opt = a.options;
   opt.init = "auto";
-  if (a.noise_px == "auto") {
-    opt.noise_px = TrackerOptions::kNoiseAuto;
-  } else {
-    char* end = nullptr;
-    const double v = std::strtod(a.noise_px.c_str(), &end);
-    if (a.noise_px.empty() || *end != '\0' || !(v >= 0.0 && v <= 1000.0)) {
-      throw UsageError("--noise-px must be auto or a number in [0, 1000], got '" + a.noise_px + "'");
-    }
-    opt.noise_px = v;
-  }
+  opt.noise_px = ParseNoisePxArg(a.noise_px);
   if (a.paper) {
     opt = TrackerOptions::Paper(opt);
     opt.init = "auto";

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -74,6 +75,16 @@ std::vector<std::string> SynthInputs(const SynthOptions& options) {
 
 void PrintWarnings(const TakeWarnings& warnings) {
   for (const std::string& line : warnings.lines) std::fprintf(stderr, "swarmcap: warning: %s\n", line.c_str());
+}
+
+double ParseNoisePxArg(const std::string& text) {
+  if (text == "auto") return TrackerOptions::kNoiseAuto;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(v >= 0.0 && v <= 1000.0)) {
+    throw UsageError("--noise-px must be auto or a number in [0, 1000], got '" + text + "'");
+  }
+  return v;
 }
 
 void WarnAboutThreads(int threads) {

@@ -60,6 +60,10 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);
 
+// --noise-px: "auto" (TrackerOptions::kNoiseAuto) or a number in [0, 1000]
+// (px per image axis; 0: off). UsageError otherwise.
+double ParseNoisePxArg(const std::string& text);
+
 // --threads above the machine's cores: a warning on stderr (the range
 // 1..kMaxThreads itself is TrackerOptions::IsValid's).
 void WarnAboutThreads(int threads);

@@ -207,16 +207,7 @@ void AddTrackCommand(CLI::App& app) {
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
     if (a->no_reinit) opt.reinit = false;
-    if (a->noise_px == "auto") {
-      opt.noise_px = TrackerOptions::kNoiseAuto;
-    } else {
-      char* end = nullptr;
-      const double v = std::strtod(a->noise_px.c_str(), &end);
-      if (a->noise_px.empty() || *end != '\0' || !(v >= 0.0 && v <= 1000.0)) {
-        throw UsageError("--noise-px must be auto or a number in [0, 1000], got '" + a->noise_px + "'");
-      }
-      opt.noise_px = v;
-    }
+    opt.noise_px = ParseNoisePxArg(a->noise_px);
     if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;
     if (!opt.IsValid(&error)) throw UsageError(error);
