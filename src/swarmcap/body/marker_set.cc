@@ -290,4 +290,19 @@ std::string ModelSegmentOfViconSegment(std::string_view s) {
   return it == kMap.end() ? std::string() : it->second;
 }
 
+MarkerSet BestBuiltinMarkerSet(const std::vector<std::string>& labels) {
+  MarkerSet best;
+  int best_count = -1;
+  for (const std::string& name : BuiltinMarkerSetNames()) {
+    MarkerSet set = BuiltinMarkerSet(name);
+    int count = 0;
+    for (const std::string& label : labels) count += set.Find(label) >= 0;
+    if (count > best_count) {
+      best_count = count;
+      best = std::move(set);
+    }
+  }
+  return best;
+}
+
 }  // namespace swarmcap

@@ -44,6 +44,10 @@ std::vector<std::string> BuiltinMarkerSetNames();
 // Throws UsageError for an unknown name (listing the known ones).
 MarkerSet BuiltinMarkerSet(std::string_view name);
 
+// The built-in marker set that names the most of `labels` (a subject prefix
+// is stripped; ties: the first in BuiltinMarkerSetNames()).
+MarkerSet BestBuiltinMarkerSet(const std::vector<std::string>& labels);
+
 // JSON (docs/FORMATS.md):
 //   { "format": "swarmcap-markerset", "version": 1, "name": "...", "units": "metres",
 //     "markers": [ { "label": "LFHD", "segment": "neck", "offset": [x, y, z] } ] }

@@ -28,6 +28,8 @@ nlohmann::json TakeInfoToJson(const TakeInfo& info) {
   j["views"] = info.views;
   j["source"] = info.source;
   if (!info.synthesis.empty()) j["synthesis"] = info.synthesis;
+  if (!info.markers.empty()) j["markers"] = info.markers;
+  if (!info.placement.empty()) j["placement"] = info.placement;
   return j;
 }
 
@@ -81,6 +83,14 @@ TakeInfo ParseTakeInfo(const std::string& path) {
   }
   if (j.contains("source")) info.source = j["source"];
   if (j.contains("synthesis")) info.synthesis = j["synthesis"];
+  if (j.contains("markers")) {
+    const nlohmann::json& m = j["markers"];
+    if (!m.is_object() || (m.contains("model") && !m["model"].is_string())) {
+      throw InputError(path, 0, "markers", "expected an object with a string \"model\"");
+    }
+    info.markers = m;
+  }
+  if (j.contains("placement")) info.placement = j["placement"];
   return info;
 }
 
@@ -196,27 +206,17 @@ TakeCounts CountTake(const Take& take) {
   return c;
 }
 
-// take.json and cameras.json, cross-checked.
-void ReadTakeInfoAndRig(const std::string& dir, Take* take) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    throw InputError(dir, 0, "", fs::exists(dir, ec) ? "is a file, not a take folder" : "no such take folder");
-  }
-  const std::string info_path = dir + "/take.json";
-  take->info = ParseTakeInfo(info_path);
-  const std::string cam_path = dir + "/cameras.json";
-  take->rig = ReadCalibration(cam_path);
-  if (take->rig.num_cameras() != static_cast<int>(take->info.views.size())) {
-    throw InputError(cam_path, 0, "cameras",
-                     "has " + std::to_string(take->rig.num_cameras()) + " cameras but take.json lists " +
-                         std::to_string(take->info.views.size()) + " views");
-  }
-  for (size_t v = 0; v < take->info.views.size(); ++v) {
-    if (take->rig.cameras[v].name != take->info.views[v]) {
-      throw InputError(cam_path, 0, "cameras[" + std::to_string(v) + "].name",
-                       "is '" + take->rig.cameras[v].name + "' but take.json view " + std::to_string(v) +
-                           " is '" + take->info.views[v] + "'");
-    }
+// take.json and cameras.json of a take of the 19 virtual markers.
+void ReadVirtualTakeInfoAndRig(const std::string& dir, Take* take) {
+  ReadTakeInfoAndRig(dir, &take->info, &take->rig);
+  const nlohmann::json& m = take->info.markers;
+  if (m.is_object() && m.value("model", std::string()) == "recorded") {
+    const size_t count = m.contains("labels") && m["labels"].is_array() ? m["labels"].size() : 0;
+    throw UsageError(fmt::format(
+        "{} is a take of {} recorded markers (marker set {}), not of the 19 virtual markers of the body model: "
+        "tracking or fitting it needs a subject calibrated from the recording (swarmcap subject); "
+        "`swarmcap info {}` describes it",
+        dir, count, m.contains("marker_set") ? m["marker_set"].dump() : std::string("unknown"), dir));
   }
 }
 
@@ -227,9 +227,32 @@ bool HasTruthFile(const std::string& dir) {
 
 }  // namespace
 
+void ReadTakeInfoAndRig(const std::string& dir, TakeInfo* info, Rig* rig) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir, 0, "", fs::exists(dir, ec) ? "is a file, not a take folder" : "no such take folder");
+  }
+  const std::string info_path = dir + "/take.json";
+  *info = ParseTakeInfo(info_path);
+  const std::string cam_path = dir + "/cameras.json";
+  *rig = ReadCalibration(cam_path);
+  if (rig->num_cameras() != static_cast<int>(info->views.size())) {
+    throw InputError(cam_path, 0, "cameras",
+                     "has " + std::to_string(rig->num_cameras()) + " cameras but take.json lists " +
+                         std::to_string(info->views.size()) + " views");
+  }
+  for (size_t v = 0; v < info->views.size(); ++v) {
+    if (rig->cameras[v].name != info->views[v]) {
+      throw InputError(cam_path, 0, "cameras[" + std::to_string(v) + "].name",
+                       "is '" + rig->cameras[v].name + "' but take.json view " + std::to_string(v) + " is '" +
+                           info->views[v] + "'");
+    }
+  }
+}
+
 Take ReadTake(const std::string& dir) {
   Take take;
-  ReadTakeInfoAndRig(dir, &take);
+  ReadVirtualTakeInfoAndRig(dir, &take);
   DetectionsCsvStats stats;
   take.detections = ReadDetectionsCsv(dir + "/detections.csv", take.info.num_frames,
                                       static_cast<int>(take.info.views.size()), &stats);
@@ -242,7 +265,7 @@ Take ReadTake(const std::string& dir) {
 std::optional<TakeHeader> ReadTakeHeader(const std::string& dir) {
   TakeHeader h;
   Take& take = h.take;
-  ReadTakeInfoAndRig(dir, &take);
+  ReadVirtualTakeInfoAndRig(dir, &take);
   const int frames = take.info.num_frames, views = static_cast<int>(take.info.views.size());
   const DetectionsScan det = ScanDetectionsCsv(dir + "/detections.csv", frames, views);
   if (!det.sorted) return std::nullopt;

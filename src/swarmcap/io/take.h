@@ -35,6 +35,11 @@ struct TakeInfo {
   std::vector<std::string> views;  // camera names, in view-id order
   nlohmann::json source = nlohmann::json::object();     // where it came from
   nlohmann::json synthesis = nlohmann::json::object();  // settings + seed; empty if real
+  // A take of recorded markers (io/marker_take.h): the markers ("model":
+  // "recorded", their labels, the marker set) and how the recording was
+  // placed in the rig's world. Empty for a take of the 19 virtual markers.
+  nlohmann::json markers = nlohmann::json::object();
+  nlohmann::json placement = nlohmann::json::object();
 };
 
 // The largest take ReadTake accepts (take.json's `frames`, and frames x
@@ -74,8 +79,14 @@ struct Take {
 // Reads and cross-checks a take folder: take.json fields, cameras.json with
 // one camera per view (same names, same order), detections and truth ids in
 // range. Throws InputError naming the file, line and field. Fills
-// take.warnings.
+// take.warnings. A take of recorded markers (take.json "markers" "model":
+// "recorded"; io/marker_take.h) is refused with a UsageError that says a
+// subject is needed: this take is for the 19-marker model.
 Take ReadTake(const std::string& dir);
+
+// take.json and cameras.json of any take folder (recorded markers too),
+// cross-checked as by ReadTake.
+void ReadTakeInfoAndRig(const std::string& dir, TakeInfo* info, Rig* rig);
 
 // A take whose per-frame files are to be streamed (io/take_stream.h): the
 // take as ReadTake gives it, but for detections (empty) and truth (only

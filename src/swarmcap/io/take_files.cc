@@ -410,7 +410,7 @@ void WriteDetectionsCsv(const std::string& path, const Detections& detections) {
 }
 
 DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
-                                       int num_frames, int num_views) {
+                                       int num_frames, int num_views, const std::vector<std::string>* names) {
   SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
   // Where every data row of detections.csv lands in memory: (slot, index).
   CsvFile det(detections_path);
@@ -425,6 +425,7 @@ DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::strin
   });
   DetectionLabels out;
   out.num_views = num_views;
+  if (names) out.names = *names;
   out.labels.resize(count.size());
   for (size_t s = 0; s < count.size(); ++s) out.labels[s].assign(count[s], -1);
   std::vector<int> seen_line(where.size(), 0);
@@ -440,7 +441,18 @@ DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::strin
     const std::string_view name = Trim(f[1]);
     int marker = -1;
     if (!name.empty()) {
-      marker = MarkerIndex(name);
+      if (names) {
+        const auto it = std::find(names->begin(), names->end(), name);
+        if (it == names->end()) {
+          throw InputError(path, line, "marker",
+                           fmt::format("unknown marker '{}' (not a marker of the take; empty for a ghost or a false "
+                                       "positive)",
+                                       name));
+        }
+        marker = static_cast<int>(it - names->begin());
+      } else {
+        marker = MarkerIndex(name);
+      }
       if (marker < 0) {
         throw InputError(path, line, "marker",
                          fmt::format("unknown marker '{}' (known: {}; empty for a false positive)", name, MarkerNameList()));
@@ -467,9 +479,12 @@ void WriteDetectionLabelsCsv(const std::string& path, const Detections& detectio
     for (int v = 0; v < detections.num_views(); ++v) {
       const std::vector<int>& l = labels.At(f, v);
       SWARMCAP_CHECK(static_cast<Eigen::Index>(l.size()) == detections.At(f, v).cols());
+      const int num_markers = labels.names.empty() ? kNumMarkers : static_cast<int>(labels.names.size());
       for (int m : l) {
-        SWARMCAP_CHECK(m >= -1 && m < kNumMarkers);
-        fmt::format_to(std::back_inserter(out), "{},{}\n", row++, m >= 0 ? MarkerName(m) : std::string_view());
+        SWARMCAP_CHECK(m >= -1 && m < num_markers);
+        const std::string_view name =
+            m < 0 ? std::string_view() : labels.names.empty() ? MarkerName(m) : std::string_view(labels.names[m]);
+        fmt::format_to(std::back_inserter(out), "{},{}\n", row++, name);
       }
     }
   }

@@ -86,8 +86,11 @@ MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames = -1);
 // index of detection k of that (frame, view) in Detections' order, -1 for a
 // false positive. Only evaluation (fit --from-detections, eval) reads it;
 // the tracker never does.
+// With `names` (a take of recorded markers, io/marker_take.h) the indices
+// are into names instead of the 19 markers.
 struct DetectionLabels {
   int num_views = 0;
+  std::vector<std::string> names;  // empty: the 19 markers of body/markers.h
   std::vector<std::vector<int>> labels;  // frame-major, one entry per detection
   const std::vector<int>& At(int frame, int view) const { return labels[static_cast<size_t>(frame) * num_views + view]; }
 };
@@ -96,8 +99,10 @@ struct DetectionLabels {
 // `detections_path`, marker = a marker name or empty for a false positive;
 // every data row of the detections exactly once, in any order) and returns
 // the labels in the order ReadDetectionsCsv stores the detections.
+// With `names`, markers are those names (and the result holds them).
 DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
-                                       int num_frames, int num_views);
+                                       int num_frames, int num_views,
+                                       const std::vector<std::string>* names = nullptr);
 // Writes the labels of `detections` in WriteDetectionsCsv's row order.
 void WriteDetectionLabelsCsv(const std::string& path, const Detections& detections,
                              const DetectionLabels& labels);

@@ -14,6 +14,7 @@
 #include "swarmcap/body/builtin_skeleton.h"
 #include "swarmcap/body/joint_mapping.h"
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/body/up_axis.h"
 #include "swarmcap/geometry/rigid.h"
 #include "swarmcap/geometry/rotation.h"
 #include "swarmcap/util/error.h"
@@ -220,23 +221,6 @@ struct Sample {
   Eigen::Vector3d x;
 };
 
-Eigen::Matrix3d AxisRotationToYUp(int axis, bool negative, std::string* name) {
-  // Columns: where the lab's x, y, z go. A proper rotation taking the up axis to +Y.
-  Eigen::Matrix3d r;
-  *name = std::string(negative ? "-" : "+") + "xyz"[axis];
-  if (axis == 1) {
-    r = negative ? Eigen::Vector3d(-1, -1, 1).asDiagonal().toDenseMatrix() : Eigen::Matrix3d::Identity();
-  } else if (axis == 2) {
-    // +z up: (x, y, z) -> (x, z, -y); -z up: (x, y, z) -> (x, -z, y).
-    r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
-    if (negative) r << 1, 0, 0, 0, 0, -1, 0, 1, 0;
-  } else {
-    // +x up: (x, y, z) -> (-y, x, z)... as a rotation about z by +90 degrees: x -> y.
-    r << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-    if (negative) r << 0, 1, 0, -1, 0, 0, 0, 0, 1;
-  }
-  return r;
-}
 
 
 ceres::Solver::Options SolverOptions(int max_iterations) {
@@ -314,20 +298,11 @@ BodyModel SubjectBodyModel(const Subject& subject) { return BuiltinRestModel(Sub
 
 MarkerSet BestBuiltinMarkerSet(const C3dData& data) {
   const std::vector<C3dPointKind> kinds = ClassifyPoints(data);
-  MarkerSet best;
-  int best_count = -1;
-  for (const std::string& name : BuiltinMarkerSetNames()) {
-    MarkerSet set = BuiltinMarkerSet(name);
-    int count = 0;
-    for (int p = 0; p < data.num_points; ++p) {
-      if (kinds[p] == C3dPointKind::kMarker && set.Find(data.labels[p]) >= 0) ++count;
-    }
-    if (count > best_count) {
-      best_count = count;
-      best = std::move(set);
-    }
+  std::vector<std::string> labels;
+  for (int p = 0; p < data.num_points; ++p) {
+    if (kinds[p] == C3dPointKind::kMarker) labels.push_back(data.labels[p]);
   }
-  return best;
+  return BestBuiltinMarkerSet(labels);
 }
 
 Subject SubjectFromMarkerSet(const MarkerSet& markers, const std::string& name) {
@@ -430,25 +405,25 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
                                  num_markers, QuoteInput(set.name)));
   }
 
-  // Up axis: head markers above foot markers, averaged over the frames used.
+  // Up axis: head markers above leg markers, summed over the frames used (body/up_axis.h).
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
-  for (int f : frames) {
-    Eigen::Vector3d head = Eigen::Vector3d::Zero(), feet = Eigen::Vector3d::Zero();
-    int nh = 0, nf = 0;
-    for (int i = 0; i < num_markers; ++i) {
-      const int p = point_of_marker[i];
-      if (data.Missing(f, p)) continue;
-      const size_t s = data.Index(f, p);
-      const Eigen::Vector3d x(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2]);
-      const int j = subject.markers[i].joint;
-      if (j == kNeckJoint) head += x, ++nh;
-      if (j == kLAnkleJoint || j == kRAnkleJoint || j == kLKneeJoint || j == kRKneeJoint) feet += x, ++nf;
+  {
+    std::vector<int> joints(num_markers);
+    for (int i = 0; i < num_markers; ++i) joints[i] = subject.markers[i].joint;
+    Eigen::Matrix3Xd x(3, num_markers);
+    for (int f : frames) {
+      for (int i = 0; i < num_markers; ++i) {
+        const int p = point_of_marker[i];
+        const size_t s = data.Index(f, p);
+        x.col(i) = data.Missing(f, p) ? Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN())
+                                      : Eigen::Vector3d(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2]);
+      }
+      up += HeadAboveLegs(x, joints);
     }
-    if (nh > 0 && nf > 0) up += head / nh - feet / nf;
   }
-  int axis = 1;
-  if (up.squaredNorm() > 0) up.cwiseAbs().maxCoeff(&axis);
-  subject.world_from_lab = AxisRotationToYUp(axis, up[axis] < 0, &subject.lab_up_axis);
+  const UpAxis lab_up = DominantAxis(up);
+  subject.world_from_lab = lab_up.YUpFromLab();
+  subject.lab_up_axis = lab_up.Name();
 
   // Samples, in metres and model axes.
   std::vector<Sample> samples;
