@@ -7,6 +7,7 @@
 #include <string>
 
 #include <fmt/core.h>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "swarmcap/body/body_model.h"
@@ -18,6 +19,7 @@
 #include "swarmcap/exe/pipeline.h"
 #include "swarmcap/body/marker_set.h"
 #include "swarmcap/io/c3d.h"
+#include "swarmcap/io/marker_take.h"
 #include "swarmcap/io/vsk.h"
 #include "swarmcap/io/motion_io.h"
 #include "swarmcap/util/error.h"
@@ -359,6 +361,71 @@ void PrintCalibrationText(const nlohmann::ordered_json& j) {
   }
 }
 
+// A take folder (holding take.json): what it holds. A take of recorded
+// markers is read whole (its markers, detections and points counted).
+nlohmann::ordered_json TakeFolderInfo(const std::string& dir) {
+  TakeInfo info;
+  Rig rig;
+  ReadTakeInfoAndRig(dir, &info, &rig);
+  nlohmann::ordered_json j;
+  j["kind"] = "take";
+  j["file"] = dir;
+  j["frames"] = info.num_frames;
+  j["fps"] = info.fps;
+  j["views"] = info.views;
+  if (!IsRecordedMarkerTake(info)) {
+    j["markers"] = {{"model", "virtual19"}, {"count", kNumMarkers}};
+    j["tracking"] = "swarmcap track --take " + dir;
+    return j;
+  }
+  const MarkerTake t = ReadMarkerTake(dir);
+  std::vector<long> per_view(rig.num_cameras(), 0);
+  for (int f = 0; f < t.detections.num_frames(); ++f) {
+    for (int v = 0; v < rig.num_cameras(); ++v) per_view[v] += t.detections.At(f, v).cols();
+  }
+  long truth_samples = 0;
+  for (const Eigen::Matrix3Xd& p : t.truth.positions) {
+    for (Eigen::Index m = 0; m < p.cols(); ++m) truth_samples += p.col(m).allFinite();
+  }
+  const nlohmann::json& mk = info.markers;
+  j["markers"] = {{"model", kRecordedMarkerModel},
+                  {"count", t.truth.names.size()},
+                  {"labels", t.truth.names},
+                  {"marker_set", mk.value("marker_set", std::string())},
+                  {"unlabelled_points", mk.value("unlabelled_points", 0)},
+                  {"gap_pct", mk.value("gap_pct", 0.0)}};
+  j["truth_samples"] = truth_samples;
+  j["detections"] = t.detections.TotalCount();
+  j["detections_per_view"] = per_view;
+  j["points"] = t.points.TotalCount();
+  j["source"] = info.source.value("c3d", std::string());
+  j["placement"] = info.placement;
+  j["cameras_not_seeing_subject"] =
+      info.synthesis.contains("cameras_not_seeing_subject") ? info.synthesis["cameras_not_seeing_subject"]
+                                                             : nlohmann::json::array();
+  j["tracking"] = "needs a subject calibrated from the recording (swarmcap subject); track of the 19-marker model "
+                  "refuses it";
+  return j;
+}
+
+void PrintTakeText(const nlohmann::ordered_json& j) {
+  fmt::print("{}: take, {} frames at {:g} fps, {} views ({})\n", j["file"].get<std::string>(), j["frames"].get<int>(),
+             j["fps"].get<double>(), j["views"].size(), fmt::join(j["views"].get<std::vector<std::string>>(), ","));
+  const auto& m = j["markers"];
+  if (m["model"] != kRecordedMarkerModel) {
+    fmt::print("  markers: the 19 virtual markers of the body model\n");
+    return;
+  }
+  fmt::print("  markers: {} recorded (marker set {}), {:.2f} % gaps, {} unlabelled points; from {}\n",
+             m["count"].get<size_t>(), m["marker_set"].get<std::string>(), m["gap_pct"].get<double>(),
+             m["unlabelled_points"].get<int>(), j["source"].get<std::string>());
+  fmt::print("  detections {} (per view {}), points {}, truth samples {}\n", j["detections"].get<long>(),
+             fmt::join(j["detections_per_view"].get<std::vector<long>>(), ","), j["points"].get<long>(),
+             j["truth_samples"].get<long>());
+  fmt::print("  cameras not seeing the subject: {}\n", j["cameras_not_seeing_subject"].size());
+  fmt::print("  tracking: {}\n", j["tracking"].get<std::string>());
+}
+
 void RunInfo(const InfoArgs& a) {
   nlohmann::ordered_json j;
   const bool motion = a.calibration.intri_path.empty() && (a.file.empty() || IsMotionFile(a.file));
@@ -376,7 +443,12 @@ void RunInfo(const InfoArgs& a) {
     PrintMarkerSetText(j);
     return;
   }
-  if (!a.file.empty() && HasExtension(a.file, ".c3d")) {
+  std::error_code take_ec;
+  if (!a.file.empty() && std::filesystem::is_directory(a.file, take_ec) &&
+      std::filesystem::exists(a.file + "/take.json", take_ec)) {
+    j = TakeFolderInfo(a.file);
+    if (!a.json) PrintTakeText(j);
+  } else if (!a.file.empty() && HasExtension(a.file, ".c3d")) {
     if (!std::filesystem::exists(a.file)) throw InputError(a.file, 0, "", "no such file");
     j = C3dInfo(ReadC3d(a.file));
     if (!a.markerset.empty()) j["markerset"] = MarkerSetMatch(j, LoadMarkerSetArg(a.markerset));
