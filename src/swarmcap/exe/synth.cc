@@ -37,6 +37,9 @@ void SynthMarkersToFolder(const SynthArgs& a, const CLI::App& cmd) {
   MarkerSynthOptions m;
   m.c3d_path = a.markers;
   m.fps = cmd.count("--fps") > 0 ? o.fps : 0.0;
+  if (cmd.count("--fps") > 0 && !(o.fps > 0.0 && o.fps <= kMaxSynthFps)) {
+    throw UsageError(fmt::format("--fps must be in (0, {:g}], got {:g}", kMaxSynthFps, o.fps));
+  }
   m.rig = o.rig;
   if (cmd.count("--views") > 0) m.views = ParseViewList(a.views);
   m.place = a.place;
