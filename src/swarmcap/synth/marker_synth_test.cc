@@ -320,6 +320,18 @@ TEST(MarkerSynthTest, SharedRecordingsProjectAndCountUp) {
       EXPECT_EQ(t.rig.num_cameras(), 4);
       EXPECT_GE(s.markers, 39);
       ExpectProjectionsMatch(t, 1e-6);
+      // Every labelled marker visible in a view is detected there exactly once (DR 1).
+      for (int f = 0; f < 240; f += 7) {
+        for (int v = 0; v < 4; ++v) {
+          const std::vector<int>& l = t.detection_labels.At(f, v);
+          for (Eigen::Index m = 0; m < t.truth.positions[f].cols(); ++m) {
+            const Eigen::Vector3d x = t.truth.positions[f].col(m);
+            Eigen::Vector2d px;
+            const bool in = x.allFinite() && t.rig.cameras[v].Project(x, &px) && t.rig.cameras[v].InImage(px);
+            EXPECT_EQ(std::count(l.begin(), l.end(), static_cast<int>(m)), in ? 1 : 0) << "frame " << f << " view " << v;
+          }
+        }
+      }
       // Counts add up: detections = markers + unlabelled points + false ones; each
       // present labelled sample is detected or outside an image in every view.
       EXPECT_EQ(t.detections.TotalCount(), s.marker_detections + s.ghost_detections + s.false_detections);
