@@ -4,9 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/io/marker_take.h"
@@ -84,7 +83,8 @@ TEST(MarkerSynthCliTest, WritesTheTakeAndTheOtherVerbsKnowIt) {
   EXPECT_FALSE(t.truth.positions[3].col(2).allFinite());
   // The same command again: the same files (the seed decides).
   const std::string again = dir + "/again";
-  ASSERT_EQ(RunCli("synth --markers " + c3d + " --fps 60 --detection-rate 0.9 --seed 3 --out " + again).code, 0);
+  ASSERT_EQ(RunCli("synth --markers " + c3d + " --fps 60 --detection-rate 0.9 --seed 3 --out " + again).code,
+            0);
   EXPECT_EQ(ReadFileToString(out + "/detections.csv"), ReadFileToString(again + "/detections.csv"));
   EXPECT_EQ(ReadFileToString(out + "/points.csv"), ReadFileToString(again + "/points.csv"));
   // track (19-marker model) refuses it, saying a subject is needed; info describes it.
@@ -125,8 +125,9 @@ TEST(MarkerSynthCliTest, ErrorsLeaveNothingBehind) {
   EXPECT_NE(r.out.find("POINT:LABELS"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir + "/o2"));
   // Bad flags: exit 2, nothing written.
-  for (const std::string& bad : std::vector<std::string>{" --place centre", " --fps 0", " --views 0,99", " --truth model",
-                                " --motion builtin:walk", " --frames 50:60", " --rig " + dir + "/none.toml"}) {
+  for (const std::string& bad : std::vector<std::string>{" --place centre", " --fps 0", " --views 0,99",
+                                                         " --truth model", " --motion builtin:walk",
+                                                         " --frames 50:60", " --rig " + dir + "/none.toml"}) {
     r = RunCli("synth --markers " + c3d + bad + " --out " + dir + "/o3");
     EXPECT_EQ(r.code, 2) << bad << ": " << r.out;
     EXPECT_FALSE(fs::exists(dir + "/o3")) << bad;

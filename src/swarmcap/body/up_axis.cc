@@ -40,7 +40,8 @@ Eigen::Vector3d HeadAboveLegs(const Eigen::Matrix3Xd& x, const std::vector<int>&
     if (!x.col(i).allFinite()) continue;
     const int j = joints[static_cast<size_t>(i)];
     if (j == kNeckJoint) head += x.col(i), ++nh;
-    if (j == kLAnkleJoint || j == kRAnkleJoint || j == kLKneeJoint || j == kRKneeJoint) legs += x.col(i), ++nl;
+    if (j == kLAnkleJoint || j == kRAnkleJoint || j == kLKneeJoint || j == kRKneeJoint)
+      legs += x.col(i), ++nl;
   }
   if (nh == 0 || nl == 0) return Eigen::Vector3d::Zero();
   return head / nh - legs / nl;

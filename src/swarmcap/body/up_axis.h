@@ -7,10 +7,9 @@
 // image "up" points. Both are whole axes (+x, -x, +y, ..., -z): labs and calibration tools use those.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace swarmcap {
 

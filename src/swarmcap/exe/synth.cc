@@ -113,12 +113,12 @@ void AddSynthCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--markerset", a->markerset,
                   "with --markers: marker set for the up axis (default: the built-in set naming most labels)");
-  cmd->add_option("--views", a->views, "views of the rig to use")->capture_default_str();
+  cmd->add_option("--views", a->views, "views of the rig to use (with --markers and a calibration: default every camera)")->capture_default_str();
   cmd->add_option("--fps", o.fps, "frame rate of the take (with --markers: default the recording's)")->capture_default_str();
   cmd->add_option("--detection-rate", o.detection_rate, "probability that a marker is detected in a view (DR)")
       ->capture_default_str();
   cmd->add_option("--false-positives", o.false_positives_pct,
-                  "false detections per view per frame, percent of the 19 markers (FP)")
+                  "false detections per view per frame, percent of the 19 markers (with --markers: of the labelled ones) (FP)")
       ->capture_default_str();
   cmd->add_option("--clutter", o.clutter, "false detections: uniform (in the image) or body (near it)")
       ->capture_default_str();

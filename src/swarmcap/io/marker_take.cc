@@ -1,12 +1,12 @@
 #include "swarmcap/io/marker_take.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/io/take_files_internal.h"
@@ -35,7 +35,8 @@ void ForEachCsvRow(const std::string& path, const std::vector<std::string>& head
     if (f.size() != header.size()) {
       const std::string field =
           f.size() < header.size() ? header[f.size()] : "(field " + std::to_string(header.size() + 1) + ")";
-      throw InputError(path, line, field, fmt::format("expected {} fields ({}), got {}", header.size(), want, f.size()));
+      throw InputError(path, line, field,
+                       fmt::format("expected {} fields ({}), got {}", header.size(), want, f.size()));
     }
     fn(line, f);
   }
@@ -68,48 +69,53 @@ std::vector<std::string> TakeMarkerLabels(const TakeInfo& info, const std::strin
   for (size_t i = 0; i < m["labels"].size(); ++i) {
     const nlohmann::json& l = m["labels"][i];
     const std::string field = fmt::format("markers.labels[{}]", i);
-    if (!l.is_string() || l.get<std::string>().empty()) throw InputError(take_json_path, 0, field, "expected a non-empty string");
+    if (!l.is_string() || l.get<std::string>().empty())
+      throw InputError(take_json_path, 0, field, "expected a non-empty string");
     const std::string name = l.get<std::string>();
-    if (name.find(',') != std::string::npos) throw InputError(take_json_path, 0, field, "a label may not hold ','");
+    if (name.find(',') != std::string::npos)
+      throw InputError(take_json_path, 0, field, "a label may not hold ','");
     if (!seen.insert(name).second) throw InputError(take_json_path, 0, field, "repeats " + QuoteInput(name));
     names.push_back(name);
   }
   return names;
 }
 
-NamedMarkerTrack ReadNamedMarkerCsv(const std::string& path, const std::vector<std::string>& names, int num_frames) {
+NamedMarkerTrack ReadNamedMarkerCsv(const std::string& path, const std::vector<std::string>& names,
+                                    int num_frames) {
   NamedMarkerTrack track;
   track.names = names;
   const int m_count = static_cast<int>(names.size());
   std::map<int, int> slot_of_frame;
   std::vector<std::vector<int>> line_of;
   static const char* const kAxes[3] = {"x", "y", "z"};
-  ForEachCsvRow(path, {"frame", "marker", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
-    const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
-    const std::string_view name = Trim(f[1]);
-    const int m = NameIndex(names, name);
-    if (m < 0) {
-      throw InputError(path, line, "marker",
-                       "unknown marker " + QuoteInput(name) + " (not among take.json's markers.labels)");
-    }
-    auto [it, inserted] = slot_of_frame.emplace(frame, track.size());
-    if (inserted) {
-      track.frames.push_back(frame);
-      track.positions.push_back(
-          Eigen::Matrix3Xd::Constant(3, m_count, std::numeric_limits<double>::quiet_NaN()));
-      line_of.emplace_back(m_count, 0);
-    }
-    const int slot = it->second;
-    if (line_of[slot][m] != 0) {
-      throw InputError(path, line, "marker",
-                       fmt::format("duplicate (frame {}, marker {}): already given on line {}", frame, name,
-                                   line_of[slot][m]));
-    }
-    line_of[slot][m] = line;
-    for (int k = 0; k < 3; ++k) {
-      track.positions[slot](k, m) = ParseDouble(f[2 + k], SourceLocation{path, line, kAxes[k]}, "a coordinate in metres");
-    }
-  });
+  ForEachCsvRow(
+      path, {"frame", "marker", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
+        const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
+        const std::string_view name = Trim(f[1]);
+        const int m = NameIndex(names, name);
+        if (m < 0) {
+          throw InputError(path, line, "marker",
+                           "unknown marker " + QuoteInput(name) + " (not among take.json's markers.labels)");
+        }
+        auto [it, inserted] = slot_of_frame.emplace(frame, track.size());
+        if (inserted) {
+          track.frames.push_back(frame);
+          track.positions.push_back(
+              Eigen::Matrix3Xd::Constant(3, m_count, std::numeric_limits<double>::quiet_NaN()));
+          line_of.emplace_back(m_count, 0);
+        }
+        const int slot = it->second;
+        if (line_of[slot][m] != 0) {
+          throw InputError(path, line, "marker",
+                           fmt::format("duplicate (frame {}, marker {}): already given on line {}", frame,
+                                       name, line_of[slot][m]));
+        }
+        line_of[slot][m] = line;
+        for (int k = 0; k < 3; ++k) {
+          track.positions[slot](k, m) =
+              ParseDouble(f[2 + k], SourceLocation{path, line, kAxes[k]}, "a coordinate in metres");
+        }
+      });
   // Frames ascending.
   std::vector<int> order(track.frames.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
@@ -146,7 +152,8 @@ PointFrames ReadPointsCsv(const std::string& path, int num_frames) {
   ForEachCsvRow(path, {"frame", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
     const int frame = ParseId(f[0], path, line, "frame", num_frames, "a frame id (integer >= 0)");
     Eigen::Vector3d x;
-    for (int k = 0; k < 3; ++k) x[k] = ParseDouble(f[1 + k], SourceLocation{path, line, kAxes[k]}, "a coordinate in metres");
+    for (int k = 0; k < 3; ++k)
+      x[k] = ParseDouble(f[1 + k], SourceLocation{path, line, kAxes[k]}, "a coordinate in metres");
     rows[frame].push_back(x);
   });
   PointFrames out;
@@ -171,13 +178,14 @@ void WritePointsCsv(const std::string& path, const PointFrames& points) {
   WriteFileAtomically(path, fmt::to_string(out));
 }
 
-void ReadPointLabelsCsv(const std::string& path, const std::string& points_path, const std::vector<std::string>& names,
-                        PointFrames* points) {
+void ReadPointLabelsCsv(const std::string& path, const std::string& points_path,
+                        const std::vector<std::string>& names, PointFrames* points) {
   // Where every data row of points.csv lands: (frame, index), as ReadPointsCsv stores it.
   std::vector<std::pair<int, int>> where;
   std::vector<int> count(static_cast<size_t>(points->num_frames()), 0);
   ForEachCsvRow(points_path, {"frame", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
-    const int frame = ParseId(f[0], points_path, line, "frame", points->num_frames(), "a frame id (integer >= 0)");
+    const int frame =
+        ParseId(f[0], points_path, line, "frame", points->num_frames(), "a frame id (integer >= 0)");
     where.emplace_back(frame, count[frame]++);
   });
   points->names = names;
@@ -188,7 +196,8 @@ void ReadPointLabelsCsv(const std::string& path, const std::string& points_path,
     const int row = ParseId(f[0], path, line, "row", static_cast<int>(where.size()),
                             "a data row of points.csv (integer >= 0)");
     if (seen_line[row] != 0) {
-      throw InputError(path, line, "row", fmt::format("row {} is labelled twice (first on line {})", row, seen_line[row]));
+      throw InputError(path, line, "row",
+                       fmt::format("row {} is labelled twice (first on line {})", row, seen_line[row]));
     }
     seen_line[row] = line;
     const std::string_view name = Trim(f[1]);
@@ -196,15 +205,17 @@ void ReadPointLabelsCsv(const std::string& path, const std::string& points_path,
     if (!name.empty()) {
       m = NameIndex(names, name);
       if (m < 0) {
-        throw InputError(path, line, "marker",
-                         "unknown marker " + QuoteInput(name) + " (not a marker of the take; empty for unlabelled)");
+        throw InputError(
+            path, line, "marker",
+            "unknown marker " + QuoteInput(name) + " (not a marker of the take; empty for unlabelled)");
       }
     }
     points->labels[where[row].first][where[row].second] = m;
   });
   for (size_t r = 0; r < seen_line.size(); ++r) {
     if (seen_line[r] == 0) {
-      throw InputError(path, 0, "row", fmt::format("points.csv has {} data rows but row {} has no label", where.size(), r));
+      throw InputError(path, 0, "row",
+                       fmt::format("points.csv has {} data rows but row {} has no label", where.size(), r));
     }
   }
 }
@@ -218,7 +229,8 @@ void WritePointLabelsCsv(const std::string& path, const PointFrames& points) {
     SWARMCAP_CHECK(static_cast<Eigen::Index>(points.labels[f].size()) == points.points[f].cols());
     for (int m : points.labels[f]) {
       SWARMCAP_CHECK(m >= -1 && m < static_cast<int>(points.names.size()));
-      fmt::format_to(std::back_inserter(out), "{},{}\n", row++, m < 0 ? std::string_view() : std::string_view(points.names[m]));
+      fmt::format_to(std::back_inserter(out), "{},{}\n", row++,
+                     m < 0 ? std::string_view() : std::string_view(points.names[m]));
     }
   }
   WriteFileAtomically(path, fmt::to_string(out));
@@ -228,8 +240,9 @@ void WriteMarkerTakeFiles(const MarkerTake& take, const OutputFolder& out) {
   SWARMCAP_CHECK(take.rig.num_cameras() == static_cast<int>(take.info.views.size()));
   SWARMCAP_CHECK(IsRecordedMarkerTake(take.info));
   SWARMCAP_CHECK(take.detection_labels.names == take.truth.names && take.points.names == take.truth.names);
-  WriteFileAtomically(out.Path("take.json"),
-                      TakeInfoToJson(take.info).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  WriteFileAtomically(
+      out.Path("take.json"),
+      TakeInfoToJson(take.info).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   WriteCamerasJson(take.rig, out.Path("cameras.json"));
   WriteDetectionsCsv(out.Path("detections.csv"), take.detections);
   WriteDetectionLabelsCsv(out.Path("detection_labels.csv"), take.detections, take.detection_labels);
@@ -243,14 +256,16 @@ MarkerTake ReadMarkerTake(const std::string& dir) {
   ReadTakeInfoAndRig(dir, &take.info, &take.rig);
   const std::string info_path = dir + "/take.json";
   if (!IsRecordedMarkerTake(take.info)) {
-    throw UsageError(dir + " is a take of the 19 virtual markers, not of recorded markers (read it with ReadTake)");
+    throw UsageError(dir +
+                     " is a take of the 19 virtual markers, not of recorded markers (read it with ReadTake)");
   }
   const std::vector<std::string> names = TakeMarkerLabels(take.info, info_path);
   const int frames = take.info.num_frames, views = static_cast<int>(take.info.views.size());
   take.detections = ReadDetectionsCsv(dir + "/detections.csv", frames, views);
   take.truth.names = names;
   std::error_code ec;
-  if (std::filesystem::exists(dir + "/truth.csv", ec)) take.truth = ReadNamedMarkerCsv(dir + "/truth.csv", names, frames);
+  if (std::filesystem::exists(dir + "/truth.csv", ec))
+    take.truth = ReadNamedMarkerCsv(dir + "/truth.csv", names, frames);
   take.points = ReadPointsCsv(dir + "/points.csv", frames);
   take.points.names = names;
   take.detection_labels.num_views = views;

@@ -19,10 +19,9 @@
 // 19-marker tracker cannot use it), ReadMarkerTake reads it.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "swarmcap/io/take.h"
 
@@ -56,7 +55,7 @@ struct MarkerTake {
   Detections detections;
   DetectionLabels detection_labels;  // names = truth.names (written; ReadMarkerTake leaves it empty)
   NamedMarkerTrack truth;
-  PointFrames points;                // labels written; ReadMarkerTake leaves them empty
+  PointFrames points;  // labels written; ReadMarkerTake leaves them empty
 };
 
 // Whether take.json declares recorded markers ("markers": {"model": "recorded"}).

@@ -1,10 +1,10 @@
 #include "swarmcap/synth/marker_synth.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <fmt/core.h>
 
 #include "swarmcap/body/body_model.h"
 #include "swarmcap/camera/calibration_check.h"
@@ -74,23 +74,29 @@ bool MarkerSynthOptions::IsValid(std::string* error) const {
       return fail(fmt::format("--views: view {} is listed twice", views[i]));
     }
   }
-  if (place != "auto" && place != "none") return fail("--place must be auto or none, got " + QuoteInput(place));
+  if (place != "auto" && place != "none")
+    return fail("--place must be auto or none, got " + QuoteInput(place));
   if (!(detection_rate >= 0.0 && detection_rate <= 1.0)) return fail("--detection-rate must be in [0, 1]");
   if (!(false_positives_pct >= 0.0 && false_positives_pct <= kMaxFalsePositivesPct)) {
-    return fail(fmt::format("--false-positives must be in [0, {:g}] (percent of the labelled markers per view and "
-                            "frame), got {:g}",
-                            kMaxFalsePositivesPct, false_positives_pct));
+    return fail(
+        fmt::format("--false-positives must be in [0, {:g}] (percent of the labelled markers per view and "
+                    "frame), got {:g}",
+                    kMaxFalsePositivesPct, false_positives_pct));
   }
   if (clutter != "uniform" && clutter != "body") return fail("--clutter must be uniform or body");
-  if (!(clutter_sigma_px > 0.0 && clutter_sigma_px <= 1e4)) return fail("clutter sigma must be in (0, 10000] px");
-  if (!(noise_mm >= 0.0 && noise_mm <= kMaxNoise)) return fail(fmt::format("--noise-mm must be in [0, {:g}]", kMaxNoise));
-  if (!(noise_px >= 0.0 && noise_px <= kMaxNoise)) return fail(fmt::format("--noise-px must be in [0, {:g}]", kMaxNoise));
+  if (!(clutter_sigma_px > 0.0 && clutter_sigma_px <= 1e4))
+    return fail("clutter sigma must be in (0, 10000] px");
+  if (!(noise_mm >= 0.0 && noise_mm <= kMaxNoise))
+    return fail(fmt::format("--noise-mm must be in [0, {:g}]", kMaxNoise));
+  if (!(noise_px >= 0.0 && noise_px <= kMaxNoise))
+    return fail(fmt::format("--noise-px must be in [0, {:g}]", kMaxNoise));
   if (frame_begin < 0 || frame_begin >= kMaxTakeFrames) {
     return fail(fmt::format("--frames start must be in [0, {})", kMaxTakeFrames));
   }
   if (frame_end >= 0 && frame_end <= frame_begin) return fail("--frames A:B needs B > A");
   if (!(margin_px >= 0.0 && margin_px <= 1e4)) return fail("margin must be in [0, 10000] px");
-  if (!(min_visible_fraction >= 0.0 && min_visible_fraction <= 1.0)) return fail("visible fraction must be in [0, 1]");
+  if (!(min_visible_fraction >= 0.0 && min_visible_fraction <= 1.0))
+    return fail("visible fraction must be in [0, 1]");
   return true;
 }
 
@@ -103,8 +109,9 @@ ResampledPoints ResampleC3dPoints(const C3dData& data, const std::vector<int>& p
   const bool same = std::abs(fps - rate) <= 1e-9 * rate;
   const double n_out_d = same ? n_src : std::floor((n_src - 1) * fps / rate + 1e-9) + 1.0;
   if (!(n_out_d <= kMaxTakeFrames)) {
-    throw UsageError(fmt::format("--fps {:g} on {} ({} frames at {:g} Hz) gives {:.0f} frames, more than the limit of {}",
-                                 fps, QuoteInput(data.path), n_src, rate, n_out_d, kMaxTakeFrames));
+    throw UsageError(
+        fmt::format("--fps {:g} on {} ({} frames at {:g} Hz) gives {:.0f} frames, more than the limit of {}",
+                    fps, QuoteInput(data.path), n_src, rate, n_out_d, kMaxTakeFrames));
   }
   out.num_frames = static_cast<int>(n_out_d);
   auto sample = [&](int f, int p) -> Eigen::Vector3d {
@@ -150,7 +157,8 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
                      "unknown unit " + QuoteInput(data.units) + " (expected mm, cm or m)");
   }
   if (!(data.rate_hz > 0.0 && std::isfinite(data.rate_hz))) {
-    throw InputError(data.path, 0, "POINT:RATE", fmt::format("needs a positive frame rate, got {:g}", data.rate_hz));
+    throw InputError(data.path, 0, "POINT:RATE",
+                     fmt::format("needs a positive frame rate, got {:g}", data.rate_hz));
   }
 
   // The recorded points: labelled markers first (their names), then the unlabelled ones.
@@ -169,17 +177,19 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   }
   const int num_markers = static_cast<int>(names.size());
   if (num_markers == 0) {
-    throw InputError(data.path, 0, "POINT:LABELS",
-                     fmt::format("no labelled marker trajectory among its {} points (a take needs the labelled "
-                                 "markers as its truth)",
-                                 data.num_points));
+    throw InputError(
+        data.path, 0, "POINT:LABELS",
+        fmt::format("no labelled marker trajectory among its {} points (a take needs the labelled "
+                    "markers as its truth)",
+                    data.num_points));
   }
   if (data.num_frames == 0) throw InputError(data.path, 0, "POINT:FRAMES", "holds no frame");
 
   // Resample, then keep the frames asked for.
   const double fps = options.fps > 0.0 ? options.fps : data.rate_hz;
   if (!(fps <= kMaxSynthFps)) {
-    throw UsageError(fmt::format("the recording's rate {:g} Hz is above --fps's limit {:g}: give --fps", fps, kMaxSynthFps));
+    throw UsageError(fmt::format("the recording's rate {:g} Hz is above --fps's limit {:g}: give --fps", fps,
+                                 kMaxSynthFps));
   }
   std::vector<int> all_points = marker_points;
   all_points.insert(all_points.end(), ghost_points.begin(), ghost_points.end());
@@ -188,8 +198,9 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   const int begin = options.frame_begin;
   const int end = options.frame_end < 0 ? total : std::min(options.frame_end, total);
   if (begin >= end) {
-    throw UsageError(fmt::format("--frames {}:{} selects no frame (the recording has {} frames at {:g} fps)", begin,
-                                 options.frame_end < 0 ? std::string() : std::to_string(options.frame_end), total, fps));
+    throw UsageError(
+        fmt::format("--frames {}:{} selects no frame (the recording has {} frames at {:g} fps)", begin,
+                    options.frame_end < 0 ? std::string() : std::to_string(options.frame_end), total, fps));
   }
   const int n = end - begin;
   const int num_all = static_cast<int>(all_points.size());
@@ -263,8 +274,9 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
     if (any_sample) trial_center_lab = 0.5 * (lo + hi);
   }
   if (!any_sample) {
-    throw InputError(data.path, 0, "POINT:DATA",
-                     fmt::format("every labelled marker is missing in the frames {}..{} used", begin, end - 1));
+    throw InputError(
+        data.path, 0, "POINT:DATA",
+        fmt::format("every labelled marker is missing in the frames {}..{} used", begin, end - 1));
   }
   if (options.place == "auto") {
     if (summary.lab_up.found) R = summary.rig_up.YUpFromLab().transpose() * summary.lab_up.YUpFromLab();
@@ -273,9 +285,10 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
     } else {
       const RigScale scale = MeasureRigScale(full);
       if (!scale.has_volume) {
-        throw UsageError(fmt::format("--place auto: the cameras of {} do not look at a common volume (their optical "
-                                     "axes do not meet); give --place none",
-                                     QuoteInput(options.rig)));
+        throw UsageError(
+            fmt::format("--place auto: the cameras of {} do not look at a common volume (their optical "
+                        "axes do not meet); give --place none",
+                        QuoteInput(options.rig)));
       }
       volume_center = scale.volume_center;
     }
@@ -410,9 +423,9 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   }
   summary.median_nn_px = Median(nn_px);
   summary.within_3px_pct =
-      nn_px.empty() ? 0.0
-                    : 100.0 * std::count_if(nn_px.begin(), nn_px.end(), [](double d) { return d <= 3.0; }) /
-                          static_cast<double>(nn_px.size());
+      nn_px.empty() ? 0.0 : 100.0 * std::count_if(nn_px.begin(), nn_px.end(), [](double d) {
+                              return d <= 3.0;
+                            }) / static_cast<double>(nn_px.size());
 
   // 3-D points: every recorded point present in the frame, shuffled.
   PointFrames points;
@@ -491,8 +504,10 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   syn["rig"] = options.rig;
   syn["rig_views"] = views;
   if (preset_rig) {
-    syn["rig_preset"] = {{"num_cameras", preset.num_cameras}, {"width_px", preset.width_px},
-                         {"height_px", preset.height_px}, {"horizontal_fov_deg", preset.horizontal_fov_deg},
+    syn["rig_preset"] = {{"num_cameras", preset.num_cameras},
+                         {"width_px", preset.width_px},
+                         {"height_px", preset.height_px},
+                         {"horizontal_fov_deg", preset.horizontal_fov_deg},
                          {"margin_px", options.margin_px}};
   } else {
     syn["rig_format"] = CalibrationFormatName(cal_report.format);
@@ -510,7 +525,8 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   syn["visible_fraction"] = summary.visible_fraction;
   nlohmann::json not_seeing = nlohmann::json::array();
   for (int v : summary.views_not_seeing) {
-    not_seeing.push_back({{"view", v}, {"name", rig.cameras[v].name}, {"visible_fraction", summary.visible_fraction[v]}});
+    not_seeing.push_back(
+        {{"view", v}, {"name", rig.cameras[v].name}, {"visible_fraction", summary.visible_fraction[v]}});
   }
   syn["min_visible_fraction"] = options.min_visible_fraction;
   syn["cameras_not_seeing_subject"] = not_seeing;

@@ -53,31 +53,33 @@ struct MarkerSynthOptions {
   double clutter_sigma_px = 40.0;
   double noise_mm = 0.0;
   double noise_px = 0.0;
-  int frame_begin = 0;               // output frames [frame_begin, frame_end) at fps
+  int frame_begin = 0;  // output frames [frame_begin, frame_end) at fps
   int frame_end = -1;
   uint64_t seed = 1;
-  double margin_px = 16.0;           // pear16 fitting margin
-  double min_visible_fraction = 0.5; // a camera sees the subject at or above this fraction
-  MarkerSet marker_set;              // for the up axis; empty markers: the best built-in set
+  double margin_px = 16.0;            // pear16 fitting margin
+  double min_visible_fraction = 0.5;  // a camera sees the subject at or above this fraction
+  MarkerSet marker_set;               // for the up axis; empty markers: the best built-in set
   bool IsValid(std::string* error) const;
 };
 
 struct MarkerSynthSummary {
   int frames = 0, views = 0, markers = 0, unlabelled_points = 0;
   double source_rate_hz = 0.0;
-  double gap_pct = 0.0;            // missing labelled-marker samples of the frames used, percent
-  long marker_detections = 0;      // detections of labelled markers
-  long ghost_detections = 0;       // detections of recorded unlabelled points
-  long false_detections = 0;       // added by FP
-  long missed = 0;                 // dropped by DR
-  long gap_misses = 0;             // (sample, view) pairs missing because the sample is a recorded gap
-  long outside_image = 0;          // not visible (outside the image or behind)
-  long points = 0;                 // rows of points.csv
+  double gap_pct = 0.0;        // missing labelled-marker samples of the frames used, percent
+  long marker_detections = 0;  // detections of labelled markers
+  long ghost_detections = 0;   // detections of recorded unlabelled points
+  long false_detections = 0;   // added by FP
+  long missed = 0;             // dropped by DR
+  long gap_misses = 0;         // (sample, view) pairs missing because the sample is a recorded gap
+  long outside_image = 0;      // not visible (outside the image or behind)
+  long points = 0;             // rows of points.csv
   std::vector<long> detections_per_view;
   std::vector<double> visible_fraction;  // per view: labelled samples in its image
   std::vector<int> views_not_seeing;     // below min_visible_fraction
-  double median_nn_px = 0.0;       // median distance of a visible labelled marker's (clean) projection to its nearest neighbour
-  double within_3px_pct = 0.0;     // percent of those within 3 px
+  // Median distance of a visible labelled marker's clean projection to its
+  // nearest neighbour (the same view and frame).
+  double median_nn_px = 0.0;
+  double within_3px_pct = 0.0;  // percent of those within 3 px
   UpAxis lab_up, rig_up;
   std::vector<std::string> rig_warnings;  // from reading the calibration
 };

@@ -18,7 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempDir(const std::string& name) {
-  fs::path p = fs::temp_directory_path() / ("swarmcap_marker_synth_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::path p =
+      fs::temp_directory_path() / ("swarmcap_marker_synth_test_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(p);
   return p.string();
 }
@@ -43,7 +44,8 @@ C3dData SmallRecording(int up = 2, int frames = 10, double rate = 100.0) {
                              {-100, 30, 500}, {100, 0, 80},     {-100, 0, 80},  {300, 300, 1000}};
   for (int f = 0; f < frames; ++f) {
     for (int p = 0; p < c.num_points; ++p) {
-      const double lr = base[p][0] + 2000.0 + 5.0 * f, fw = base[p][1] + 500.0 + 3.0 * f * (p + 1), h = base[p][2];
+      const double lr = base[p][0] + 2000.0 + 5.0 * f, fw = base[p][1] + 500.0 + 3.0 * f * (p + 1),
+                   h = base[p][2];
       Eigen::Vector3d x = up == 2 ? Eigen::Vector3d(lr, fw, h) : Eigen::Vector3d(lr, h, -fw);
       const size_t s = c.Index(f, p);
       for (int k = 0; k < 3; ++k) c.xyz[3 * s + k] = static_cast<float>(x[k]);
@@ -86,7 +88,8 @@ void ExpectProjectionsMatch(const MarkerTake& t, double tol_px) {
         ASSERT_TRUE(x.allFinite()) << "a detection of a missing sample, frame " << f;
         Eigen::Vector2d px;
         ASSERT_TRUE(t.rig.cameras[v].Project(x, &px));
-        EXPECT_LT((px - d.col(static_cast<Eigen::Index>(k))).norm(), tol_px) << "frame " << f << " view " << v;
+        EXPECT_LT((px - d.col(static_cast<Eigen::Index>(k))).norm(), tol_px)
+            << "frame " << f << " view " << v;
       }
     }
   }
@@ -156,7 +159,7 @@ TEST(MarkerSynthTest, ResamplingInterpolatesButNeverFillsAGap) {
   // Down-sampling picks samples (or their interpolation) and keeps the gap.
   const ResampledPoints down = ResampleC3dPoints(c, ids, 50.0);
   ASSERT_EQ(down.num_frames, 5);
-  EXPECT_TRUE(down.points[0].col(1).allFinite());  // source frame 2
+  EXPECT_TRUE(down.points[0].col(1).allFinite());               // source frame 2
   const ResampledPoints odd = ResampleC3dPoints(c, ids, 30.0);  // times 0, 3.33, 6.67, 10 (frames)
   ASSERT_EQ(odd.num_frames, 3);
   EXPECT_FALSE(odd.points[0].col(1).allFinite());  // between 3 (missing) and 4
@@ -269,8 +272,8 @@ TEST(MarkerSynthTest, WrittenTakeReadsBackAndTheNineteenMarkerReaderRefusesIt) {
   EXPECT_LT((r.truth.positions[2] - t.truth.positions[2]).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_EQ(r.detections.TotalCount(), t.detections.TotalCount());
   EXPECT_EQ(r.points.TotalCount(), t.points.TotalCount());
-  const DetectionLabels dl = ReadDetectionLabelsCsv(dir + "/detection_labels.csv", dir + "/detections.csv", 10, 4,
-                                                    &r.truth.names);
+  const DetectionLabels dl =
+      ReadDetectionLabelsCsv(dir + "/detection_labels.csv", dir + "/detections.csv", 10, 4, &r.truth.names);
   EXPECT_EQ(dl.labels, t.detection_labels.labels);
   PointFrames pts = r.points;
   ReadPointLabelsCsv(dir + "/point_labels.csv", dir + "/points.csv", r.truth.names, &pts);
@@ -328,7 +331,8 @@ TEST(MarkerSynthTest, SharedRecordingsProjectAndCountUp) {
             const Eigen::Vector3d x = t.truth.positions[f].col(m);
             Eigen::Vector2d px;
             const bool in = x.allFinite() && t.rig.cameras[v].Project(x, &px) && t.rig.cameras[v].InImage(px);
-            EXPECT_EQ(std::count(l.begin(), l.end(), static_cast<int>(m)), in ? 1 : 0) << "frame " << f << " view " << v;
+            EXPECT_EQ(std::count(l.begin(), l.end(), static_cast<int>(m)), in ? 1 : 0)
+                << "frame " << f << " view " << v;
           }
         }
       }
@@ -337,7 +341,8 @@ TEST(MarkerSynthTest, SharedRecordingsProjectAndCountUp) {
       EXPECT_EQ(t.detections.TotalCount(), s.marker_detections + s.ghost_detections + s.false_detections);
       long present = 0, labelled_points = 0, truth_samples = 0;
       for (int f = 0; f < 240; ++f) {
-        for (Eigen::Index m = 0; m < t.truth.positions[f].cols(); ++m) truth_samples += t.truth.positions[f].col(m).allFinite();
+        for (Eigen::Index m = 0; m < t.truth.positions[f].cols(); ++m)
+          truth_samples += t.truth.positions[f].col(m).allFinite();
         for (int l : t.points.labels[f]) labelled_points += l >= 0;
         present += t.points.points[f].cols();
       }
@@ -345,8 +350,7 @@ TEST(MarkerSynthTest, SharedRecordingsProjectAndCountUp) {
       EXPECT_EQ(present, s.points);
       EXPECT_EQ(s.gap_misses, (240L * s.markers - truth_samples) * 4);
       EXPECT_LE(s.marker_detections, truth_samples * 4);
-      EXPECT_EQ(s.marker_detections + s.ghost_detections + s.outside_image,
-                (present) * 4);
+      EXPECT_EQ(s.marker_detections + s.ghost_detections + s.outside_image, (present)*4);
       EXPECT_TRUE(s.views_not_seeing.empty());
       if (std::string(file) == "pycgm_walk_movement_trial.c3d") EXPECT_EQ(s.unlabelled_points, 42);
     }
