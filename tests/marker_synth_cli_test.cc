@@ -133,6 +133,18 @@ TEST(MarkerSynthCliTest, ErrorsLeaveNothingBehind) {
     EXPECT_FALSE(fs::exists(dir + "/o3")) << bad;
   }
   EXPECT_EQ(RunCli("synth --place none --motion builtin:walk --out " + dir + "/o4").code, 2);
+  r = RunCli("synth --markers " + c3d + " --markerset nosuchset --out " + dir + "/o6");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("plug-in-gait"), std::string::npos) << r.out;  // the known sets listed
+  EXPECT_FALSE(fs::exists(dir + "/o6"));
+  // A marker set given: recorded in take.json; one without head and leg markers finds no up axis and says so.
+  r = RunCli("synth --markers " + c3d + " --markerset virtual19 --out " + dir + "/o7");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("up axis"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(ReadFileToString(dir + "/o7/take.json"));
+  EXPECT_EQ(j["markers"]["marker_set"], "virtual19");
+  EXPECT_EQ(j["markers"]["unmatched_labels"].size(), 4u);
+  EXPECT_EQ(j["placement"]["lab_up_axis_found"], false);
   EXPECT_EQ(RunCli("synth --markers " + dir + "/absent.c3d --out " + dir + "/o5").code, 3);
   EXPECT_FALSE(fs::exists(dir + "/o5"));
   fs::remove_all(dir);
