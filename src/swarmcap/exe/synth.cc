@@ -26,6 +26,7 @@ struct SynthArgs {
   std::string markers;    // --markers FILE.c3d
   std::string place = "auto";
   std::string markerset;  // --markerset NAME|FILE (recorded markers)
+  bool perturb_points = false;
 };
 
 // --markers: a take of the recording's markers, into `out`.
@@ -50,6 +51,7 @@ void SynthMarkersToFolder(const SynthArgs& a, const CLI::App& cmd) {
   m.noise_px = o.noise_px;
   ParseFrameRange(a.frames, &m.frame_begin, &m.frame_end);
   m.seed = o.seed;
+  m.perturb_points = a.perturb_points;
   if (!a.markerset.empty()) m.marker_set = LoadMarkerSetArg(a.markerset);
   std::string error;
   if (!m.IsValid(&error)) throw UsageError(error);
@@ -88,8 +90,9 @@ void SynthMarkersToFolder(const SynthArgs& a, const CLI::App& cmd) {
              "outside an image; per view {}\n",
              s.marker_detections, s.ghost_detections, s.false_detections, s.missed, m.detection_rate, s.gap_misses,
              s.outside_image, fmt::join(s.detections_per_view, ","));
-  fmt::print("  projected markers: median nearest neighbour {:.1f} px, {:.1f} % within 3 px; points.csv {} rows\n",
-             s.median_nn_px, s.within_3px_pct, s.points);
+  fmt::print("  projected markers: median nearest neighbour {:.1f} px, {:.1f} % within 3 px; points.csv {} rows ({} "
+             "false)\n",
+             s.median_nn_px, s.within_3px_pct, s.points, s.false_points);
   fmt::print("  cameras not seeing the subject: {}\n",
              s.views_not_seeing.empty() ? std::string("none") : fmt::format("{}", fmt::join(s.views_not_seeing, ",")));
 }
@@ -113,6 +116,8 @@ void AddSynthCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--markerset", a->markerset,
                   "with --markers: marker set for the up axis (default: the built-in set naming most labels)");
+  cmd->add_flag("--perturb-points", a->perturb_points,
+                "with --markers: DR, FP and --noise-mm apply to points.csv too (default: the recorded points)");
   cmd->add_option("--views", a->views, "views of the rig to use (with --markers and a calibration: default every camera)")->capture_default_str();
   cmd->add_option("--fps", o.fps, "frame rate of the take (with --markers: default the recording's)")->capture_default_str();
   cmd->add_option("--detection-rate", o.detection_rate, "probability that a marker is detected in a view (DR)")
@@ -137,8 +142,8 @@ void AddSynthCommand(CLI::App& app) {
       return;
     }
     if (a->options.motion.empty()) throw UsageError("synth needs --motion CLIP (or --markers FILE.c3d)");
-    if (cmd->count("--place") > 0 || cmd->count("--markerset") > 0) {
-      throw UsageError("--place and --markerset go with --markers");
+    if (cmd->count("--place") > 0 || cmd->count("--markerset") > 0 || a->perturb_points) {
+      throw UsageError("--place, --markerset and --perturb-points go with --markers");
     }
     a->options.views = ParseViewList(a->views);
     ParseFrameRange(a->frames, &a->options.frame_begin, &a->options.frame_end);

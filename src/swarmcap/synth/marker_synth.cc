@@ -427,24 +427,52 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
                               return d <= 3.0;
                             }) / static_cast<double>(nn_px.size());
 
-  // 3-D points: every recorded point present in the frame, shuffled.
+  // 3-D points: every recorded point present in the frame (with perturb_points
+  // DR, noise and FP applied in 3-D from a stream of their own), shuffled.
   PointFrames points;
   points.names = names;
   points.points.resize(n);
   points.labels.resize(n);
+  const double fp3_mean = options.false_positives_pct / 100.0 * num_markers;
   for (int f = 0; f < n; ++f) {
-    std::vector<int> ids;
+    std::vector<Eigen::Vector3d> xs;
+    std::vector<int> who;
+    Rng perturb(DeriveSeed(options.seed, {static_cast<uint64_t>(f), kPointsStream + 1}));
     for (int i = 0; i < num_all; ++i) {
-      if (world[f].col(i).allFinite()) ids.push_back(i);
+      const bool kept = !options.perturb_points || perturb.Uniform() < options.detection_rate;
+      Eigen::Vector3d d3 = Eigen::Vector3d::Zero();
+      if (options.perturb_points) d3 = Eigen::Vector3d(perturb.Normal(), perturb.Normal(), perturb.Normal());
+      if (!world[f].col(i).allFinite() || !kept) continue;
+      xs.push_back(world[f].col(i) + noise_m * d3);
+      who.push_back(i < num_markers ? i : -1);
+    }
+    if (options.perturb_points) {
+      // False points: uniform in the box of the frame's labelled markers grown by 0.5 m.
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+      for (int m = 0; m < num_markers; ++m) {
+        if (!world[f].col(m).allFinite()) continue;
+        lo = lo.cwiseMin(world[f].col(m));
+        hi = hi.cwiseMax(world[f].col(m));
+      }
+      const int num_fp = perturb.Poisson(fp3_mean);
+      for (int k = 0; k < num_fp && lo.allFinite(); ++k) {
+        Eigen::Vector3d x;
+        for (int a = 0; a < 3; ++a) x[a] = perturb.Uniform(lo[a] - 0.5, hi[a] + 0.5);
+        xs.push_back(x);
+        who.push_back(-1);
+        ++summary.false_points;
+      }
     }
     Rng rng(DeriveSeed(options.seed, {static_cast<uint64_t>(f), kPointsStream}));
-    for (size_t i = ids.size(); i > 1; --i) std::swap(ids[i - 1], ids[rng.UniformInt(i)]);
-    points.points[f].resize(3, static_cast<Eigen::Index>(ids.size()));
-    for (size_t k = 0; k < ids.size(); ++k) {
-      points.points[f].col(static_cast<Eigen::Index>(k)) = world[f].col(ids[k]);
-      points.labels[f].push_back(ids[k] < num_markers ? ids[k] : -1);
+    for (size_t i = xs.size(); i > 1; --i) {
+      const size_t k = rng.UniformInt(i);
+      std::swap(xs[i - 1], xs[k]);
+      std::swap(who[i - 1], who[k]);
     }
-    summary.points += static_cast<long>(ids.size());
+    points.points[f].resize(3, static_cast<Eigen::Index>(xs.size()));
+    for (size_t k = 0; k < xs.size(); ++k) points.points[f].col(static_cast<Eigen::Index>(k)) = xs[k];
+    points.labels[f] = std::move(who);
+    summary.points += static_cast<long>(xs.size());
   }
 
   MarkerTake take;
@@ -521,6 +549,7 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   if (options.clutter == "body") syn["clutter_sigma_px"] = options.clutter_sigma_px;
   syn["noise_mm"] = options.noise_mm;
   syn["noise_px"] = options.noise_px;
+  syn["perturb_points"] = options.perturb_points;
   syn["seed"] = options.seed;
   syn["visible_fraction"] = summary.visible_fraction;
   nlohmann::json not_seeing = nlohmann::json::array();

@@ -58,6 +58,11 @@ struct MarkerSynthOptions {
   uint64_t seed = 1;
   double margin_px = 16.0;            // pear16 fitting margin
   double min_visible_fraction = 0.5;  // a camera sees the subject at or above this fraction
+  // points.csv gets DR (each point kept with this probability), noise_mm
+  // (3-D) and FP (Poisson(FP/100 x markers) false points uniform in the box
+  // of the frame's labelled markers grown by 0.5 m) too, from the stream
+  // (seed, frame, 2^32 + 1); false: every recorded point exactly.
+  bool perturb_points = false;
   MarkerSet marker_set;               // for the up axis; empty markers: the best built-in set
   bool IsValid(std::string* error) const;
 };
@@ -73,6 +78,7 @@ struct MarkerSynthSummary {
   long gap_misses = 0;         // (sample, view) pairs missing because the sample is a recorded gap
   long outside_image = 0;      // not visible (outside the image or behind)
   long points = 0;             // rows of points.csv
+  long false_points = 0;       // of those, added by FP (perturb_points)
   std::vector<long> detections_per_view;
   std::vector<double> visible_fraction;  // per view: labelled samples in its image
   std::vector<int> views_not_seeing;     // below min_visible_fraction

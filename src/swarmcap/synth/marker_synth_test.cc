@@ -254,6 +254,39 @@ TEST(MarkerSynthTest, DeterministicWithTheSeedAndNoiseOnTop) {
   ExpectProjectionsMatch(a, 8.0);  // 1 px sigma
 }
 
+TEST(MarkerSynthTest, PerturbedPointsGetDrNoiseAndFalsePointsOnlyWhenAsked) {
+  MarkerSynthOptions o;
+  o.c3d_path = "small.c3d";
+  o.detection_rate = 0.5;
+  o.false_positives_pct = 100.0;
+  o.noise_mm = 5.0;
+  MarkerSynthSummary s;
+  const MarkerTake plain = SynthesizeFromMarkers(SmallRecording(), o, &s);
+  EXPECT_EQ(s.points, 7 * 10 - 1 + 9);  // every recorded point, exactly
+  EXPECT_EQ(s.false_points, 0);
+  o.perturb_points = true;
+  const MarkerTake t = SynthesizeFromMarkers(SmallRecording(), o, &s);
+  EXPECT_GT(s.false_points, 20);  // Poisson(7) a frame
+  long labelled = 0, kept = 0;
+  for (int f = 0; f < 10; ++f) {
+    // The detections do not depend on perturb_points.
+    for (int v = 0; v < 4; ++v) ASSERT_EQ(t.detections.At(f, v), plain.detections.At(f, v));
+    for (size_t k = 0; k < t.points.labels[f].size(); ++k) {
+      const int m = t.points.labels[f][k];
+      if (m < 0) continue;
+      ++labelled;
+      const double d = (t.points.points[f].col(static_cast<Eigen::Index>(k)) - t.truth.positions[f].col(m)).norm();
+      EXPECT_GT(d, 0.0);
+      EXPECT_LT(d, 0.05);  // 5 mm sigma per axis
+    }
+    kept += static_cast<long>(t.points.labels[f].size());
+  }
+  EXPECT_GT(labelled, 10);
+  EXPECT_LT(labelled, 69);  // DR 0.5 of 69 labelled samples
+  EXPECT_EQ(kept, s.points);
+  EXPECT_EQ(t.info.synthesis["perturb_points"], true);
+}
+
 TEST(MarkerSynthTest, WrittenTakeReadsBackAndTheNineteenMarkerReaderRefusesIt) {
   MarkerSynthOptions o;
   o.c3d_path = "small.c3d";
