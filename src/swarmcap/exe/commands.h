@@ -27,5 +27,6 @@ void AddExperimentCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);  // always registered; works only with the viewer (three.js)
 void AddSubjectCommand(CLI::App& app);
+void AddLabelCommand(CLI::App& app);
 
 }  // namespace swarmcap::exe

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddExportCommand(app);
   swarmcap::exe::AddViewCommand(app);
   swarmcap::exe::AddSubjectCommand(app);
+  swarmcap::exe::AddLabelCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -263,10 +262,6 @@ TEST(SubjectTest, WalkJointCentresAgainstViconPlugInGait) {
       const size_t i = data.Index(f, p);
       const Eigen::Vector3d vicon = s.world_from_lab * (0.001 * Eigen::Vector3d(data.xyz[3 * i], data.xyz[3 * i + 1], data.xyz[3 * i + 2]));
       dist[label].push_back(1000.0 * (body.joint_origin[joint] - vicon).norm());
-      if (std::getenv("SWARMCAP_DEBUG_JC")) {
-        const Eigen::Vector3d d = 1000.0 * body.joint_rotation[model.parent(joint)].transpose() * (body.joint_origin[joint] - vicon);
-        std::printf("%s %d local diff %.1f %.1f %.1f\n", label.c_str(), f, d.x(), d.y(), d.z());
-      }
     }
   }
   std::printf("walk joint centres vs Vicon Plug-in Gait (mm, every 4th frame, subject from the first 2 s; worst frame "
