@@ -39,7 +39,8 @@ struct IcpResult {
 };
 
 IcpResult Icp(const Subject& subject, const BodyModel& model, const std::vector<Eigen::Vector3d>& pts,
-              const std::vector<double>& gates, Eigen::VectorXd* q) {
+              const std::vector<double>& gates, double prior_rad, Eigen::VectorXd* q) {
+  const Eigen::VectorXd predicted = *q;
   const int num_markers = static_cast<int>(subject.markers.size());
   IcpResult r;
   for (double gate : gates) {
@@ -55,7 +56,10 @@ IcpResult Icp(const Subject& subject, const BodyModel& model, const std::vector<
       }
     }
     if (n < 3) break;
-    r.rms_mm = FitSubjectPose(subject, measured, q);
+    // Each round from the prediction, pulled towards it (a segment whose
+    // markers are missing holds its predicted pose).
+    if (prior_rad > 0) *q = predicted;
+    r.rms_mm = FitSubjectPose(subject, measured, q, prior_rad);
   }
   const double gate = gates.back();
   const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, *q);
@@ -77,6 +81,7 @@ bool PointLabelOptions::IsValid(std::string* error) const {
   if (!(gate_m > 0 && gate_m <= 1.0)) return fail("the labelling gate must be in (0, 1] m");
   if (icp_rounds < 1 || icp_rounds > 100) return fail("ICP rounds must be in 1..100");
   if (yaw_hypotheses < 1 || yaw_hypotheses > 360) return fail("yaw hypotheses must be in 1..360");
+  if (!(prior_rad >= 0 && prior_rad <= 10)) return fail("the pose prior must be in [0, 10] rad");
   return true;
 }
 
@@ -92,8 +97,12 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
   out.poses.resize(num_frames);
   out.rms_mm.assign(num_frames, std::numeric_limits<double>::quiet_NaN());
 
+  // Each frame: a wide first round (a marker lost last frame can come
+  // back), then narrowing to the gate.
   std::vector<double> track_gates(options.icp_rounds, options.gate_m);
-  track_gates.front() = 2.0 * options.gate_m;
+  for (int r = 0; r + 1 < options.icp_rounds; ++r) {
+    track_gates[r] = options.gate_m * std::pow(2.0, options.icp_rounds - 1 - r);
+  }
   const std::vector<double> first_gates = {0.30, 0.20, 0.12, 0.08, std::max(0.05, options.gate_m), options.gate_m};
 
   Eigen::VectorXd q = model.RestPose();
@@ -137,7 +146,7 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
           qh[3] = 2.0 * std::numbers::pi * h / options.yaw_hypotheses;  // yaw about the up axis
           qh.head<3>() = centroid - SubjectMarkerPositions(subject, model, qh).rowwise().mean();
           qh[1] += lift;
-          IcpResult r = Icp(subject, model, pts, first_gates, &qh);
+          IcpResult r = Icp(subject, model, pts, first_gates, 0.0, &qh);
           if (r.cost < best) {
             best = r.cost;
             result = r;
@@ -150,8 +159,8 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
       last_start = f;
     } else {
       q = prev;
-      if (tracked >= 1) q += prev - prev2;  // constant velocity
-      result = Icp(subject, model, pts, track_gates, &q);
+      if (tracked >= 2) q += prev - prev2;  // constant velocity (once two frames are tracked)
+      result = Icp(subject, model, pts, track_gates, options.prior_rad, &q);
     }
     int taken = 0;
     for (size_t m = 0; m < result.point_of_marker.size(); ++m) {

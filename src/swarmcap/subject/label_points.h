@@ -24,6 +24,7 @@ struct PointLabelOptions {
   double gate_m = 0.04;     // a marker takes no point farther than this
   int icp_rounds = 4;       // per frame
   int yaw_hypotheses = 12;  // first frame
+  double prior_rad = 0.1;   // each frame's pose held to its prediction with this sd (0: not)
   bool IsValid(std::string* error) const;
 };
 

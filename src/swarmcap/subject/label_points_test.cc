@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <algorithm>
 #include <random>
 
@@ -49,6 +51,16 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
   }
   const PointLabelling result = LabelPoints(subject, points);
   const LabelScore score = ScoreLabels(result.labels, truth);
+  if (std::getenv("DBG")) {
+    std::vector<int> ok(subject.markers.size(), 0), seen(subject.markers.size(), 0), wrong(subject.markers.size(), 0);
+    for (size_t f = 0; f < truth.size(); ++f) {
+      for (size_t p = 0; p < truth[f].size(); ++p) {
+        if (truth[f][p] >= 0) { seen[truth[f][p]]++; if (result.labels[f][p] == truth[f][p]) ok[truth[f][p]]++; }
+        if (result.labels[f][p] >= 0 && result.labels[f][p] != truth[f][p]) wrong[result.labels[f][p]]++;
+      }
+    }
+    for (size_t m = 0; m < ok.size(); ++m) std::fprintf(stderr, "%s %d/%d wrong %d\n", subject.markers[m].label.c_str(), ok[m], seen[m], wrong[m]);
+  }
   EXPECT_GT(score.f1(), 0.98) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
 }
 

@@ -612,7 +612,19 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
   return subject;
 }
 
-double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, Eigen::VectorXd* q) {
+// A pose block pulled towards its start.
+struct PosePrior {
+  Eigen::VectorXd start;
+  double inv_sd;
+  template <typename T>
+  bool operator()(T const* const* params, T* r) const {
+    for (int i = 0; i < start.size(); ++i) r[i] = (params[0][i] - T(start[i])) * T(inv_sd);
+    return true;
+  }
+};
+
+double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, Eigen::VectorXd* q,
+                      double prior_rad) {
   SWARMCAP_CHECK(measured.cols() == static_cast<Eigen::Index>(subject.markers.size()));
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   const Chain chain(BuiltinModel());
@@ -641,6 +653,19 @@ double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, 
   }
   if (n == 0) return std::numeric_limits<double>::quiet_NaN();
   HoldBones(chain, &bones, &problem);
+  if (prior_rad > 0) {
+    const Eigen::VectorXd start = *q;
+    for (int k = 0; k < kNumModelJoints; ++k) {
+      double* block = q->data() + FirstParam(k);
+      if (!problem.HasParameterBlock(block)) continue;
+      const int size = k == 0 ? 6 : 3;
+      auto* cost = new ceres::DynamicAutoDiffCostFunction<PosePrior, 6>(
+          new PosePrior{start.segment(FirstParam(k), size), 0.01 / prior_rad});
+      cost->AddParameterBlock(size);
+      cost->SetNumResiduals(size);
+      problem.AddResidualBlock(cost, nullptr, block);
+    }
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(SolverOptions(100), &problem, &summary);
   double sum2 = 0;

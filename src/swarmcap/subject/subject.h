@@ -119,8 +119,12 @@ Eigen::Matrix3Xd SubjectMarkerPositions(const Subject& subject, const BodyModel&
 // Fits one frame's pose to recorded marker positions (world, metres; one
 // column per subject marker, NaN = not recorded) from the start *q (robust
 // least squares, the subject fixed). Returns the RMS residual in mm (NaN
-// with no marker recorded).
-double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, Eigen::VectorXd* q);
+// with no marker recorded). With prior_rad > 0 every pose value is also
+// pulled towards its start (sd prior_rad for angles, prior_rad x 1 m for
+// the root's position; one sd weighs as a 1 cm marker residual): a tracker's
+// prediction, which holds a segment whose markers are missing.
+double FitSubjectPose(const Subject& subject, const Eigen::Matrix3Xd& measured, Eigen::VectorXd* q,
+                      double prior_rad = 0.0);
 
 std::string SubjectToJson(const Subject& subject);
 Subject ParseSubjectJson(const std::string& text, const std::string& file_name);
