@@ -1,11 +1,13 @@
-// swarmcap label: label the 3-D points of a C3D recording with a calibrated
-// subject (labels dropped: every recorded point, labelled or not, is an
-// unlabelled point to it), and score the result against the file's labels.
+// swarmcap label: label unlabelled 3-D points (a C3D recording with its
+// labels dropped, or a take's points.csv) with a calibrated subject, and
+// score the labels against the truth (the C3D's own labels, or
+// point_labels.csv).
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <sstream>
 #include <string>
 
 #include <fmt/core.h>
@@ -16,23 +18,25 @@
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/io/output_folder.h"
 #include "swarmcap/subject/label_points.h"
+#include "swarmcap/subject/point_files.h"
 #include "swarmcap/subject/subject.h"
 #include "swarmcap/util/error.h"
-#include "swarmcap/util/progress.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap::exe {
 namespace {
 
 struct LabelArgs {
-  std::string c3d, subject, frames, out;
-  double gate_mm = 40.0;
+  std::string c3d, points, truth, subject, frames, up, out;
+  double gate_mm = 80.0;
+  PointPerturbation perturb;
   bool force = false, quiet = false;
 };
 
-void ParseRange(const std::string& text, const C3dData& data, int* begin, int* end) {
-  *begin = data.first_frame;
-  *end = data.last_frame() + 1;
+// Frames A:B (B exclusive) within [lo, hi).
+void ParseRange(const std::string& text, int lo, int hi, const std::string& what, int* begin, int* end) {
+  *begin = lo;
+  *end = hi;
   if (text.empty()) return;
   const size_t colon = text.find(':');
   if (colon == std::string::npos) throw UsageError("--frames expects A:B, got " + QuoteInput(text));
@@ -44,11 +48,129 @@ void ParseRange(const std::string& text, const C3dData& data, int* begin, int* e
   } catch (const InputError& e) {
     throw UsageError(std::string("--frames: ") + e.message());
   }
-  if (*begin < data.first_frame || *end > data.last_frame() + 1 || *end <= *begin) {
+  if (*begin < lo || *end > hi || *end <= *begin) {
     throw UsageError(fmt::format("--frames {} is outside {} (its frames are {}..{}, end exclusive {})",
-                                 QuoteInput(text), data.path, data.first_frame, data.last_frame(),
-                                 data.last_frame() + 1));
+                                 QuoteInput(text), what, lo, hi - 1, hi));
   }
+}
+
+// The whole-axis rotation taking the named up axis ("+y", "-z", ...) to +Y.
+Eigen::Matrix3d UpToY(const std::string& up) {
+  if (up.size() != 2 || (up[0] != '+' && up[0] != '-') || std::string("xyz").find(up[1]) == std::string::npos) {
+    throw UsageError("--up must be one of +x -x +y -y +z -z, got " + QuoteInput(up));
+  }
+  const int axis = up[1] - 'x';
+  const double s = up[0] == '-' ? -1.0 : 1.0;
+  Eigen::Matrix3d r;
+  if (axis == 1) {
+    r = Eigen::Vector3d(s, s, 1).asDiagonal();
+  } else if (axis == 2) {
+    r << 1, 0, 0, 0, 0, s, 0, -s, 0;
+  } else {
+    r << 0, -s, 0, s, 0, 0, 0, 0, 1;
+  }
+  return r;
+}
+
+// The points to label, their truth and the rows they are in labels.csv.
+struct Input {
+  std::vector<std::vector<Eigen::Vector3d>> points;  // input axes, metres
+  std::vector<std::vector<int>> truth;               // subject marker, -1 ghost
+  std::vector<std::vector<long>> row;                // labels.csv row of each point
+  long num_rows = 0;
+  int first_frame = 0;  // frame number of points[0] (markers.csv, points.csv)
+  bool has_truth = false, write_points = false;
+  std::string truth_from;
+  Eigen::Matrix3d world_from_input = Eigen::Matrix3d::Identity();
+  double rate_hz = 120.0;
+  int unknown_labels = 0;  // true labels the subject does not have (scored as ghosts)
+};
+
+Input FromC3d(const LabelArgs& a, const Subject& subject) {
+  const C3dData data = ReadC3d(a.c3d);
+  const double mpu = data.MetresPerUnit();
+  if (!(mpu > 0)) throw InputError(data.path, 0, "POINT:UNITS", QuoteInput(data.units) + " is not a length unit");
+  int begin, end;
+  ParseRange(a.frames, data.first_frame, data.last_frame() + 1, data.path, &begin, &end);
+  // Every labelled trajectory and unlabelled reconstruction (not a model's
+  // outputs or segment axes), with its true label.
+  const std::vector<C3dPointKind> kinds = ClassifyPoints(data);
+  std::vector<int> true_marker(data.num_points, -1);
+  std::vector<char> used(data.num_points, 0);
+  Input in;
+  for (int p = 0; p < data.num_points; ++p) {
+    if (kinds[p] != C3dPointKind::kMarker && kinds[p] != C3dPointKind::kUnlabelled) continue;
+    used[p] = 1;
+    if (kinds[p] == C3dPointKind::kMarker) {
+      true_marker[p] = subject.FindMarker(data.labels[p]);
+      in.has_truth = in.has_truth || true_marker[p] >= 0;
+      if (true_marker[p] < 0) ++in.unknown_labels;
+    }
+  }
+  const int n = end - begin;
+  in.points.resize(n);
+  in.truth.resize(n);
+  in.first_frame = begin - data.first_frame;
+  in.rate_hz = data.rate_hz > 0 ? data.rate_hz : 120.0;
+  in.truth_from = "the file's own labels";
+  in.write_points = true;
+  in.world_from_input = a.up.empty() ? subject.world_from_lab : UpToY(a.up);
+  for (int i = 0; i < n; ++i) {
+    const int f = begin - data.first_frame + i;
+    for (int p = 0; p < data.num_points; ++p) {
+      if (!used[p] || data.Missing(f, p)) continue;
+      const size_t s = data.Index(f, p);
+      in.points[i].push_back(mpu * Eigen::Vector3d(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2]));
+      in.truth[i].push_back(true_marker[p]);
+    }
+  }
+  return in;
+}
+
+Input FromPoints(const LabelArgs& a, const Subject& subject) {
+  const PointRows rows = ReadPointsCsv(a.points);
+  Input in;
+  const int num_frames = static_cast<int>(rows.points.size());
+  if (num_frames == 0) throw InputError(a.points, 2, "frame", "points.csv has no points");
+  int begin, end;
+  ParseRange(a.frames, 0, num_frames, a.points, &begin, &end);
+  std::string truth = a.truth;
+  if (truth.empty()) {
+    const std::string beside = (std::filesystem::path(a.points).parent_path() / "point_labels.csv").string();
+    if (std::filesystem::exists(beside)) truth = beside;
+  }
+  std::vector<std::string> label;
+  if (!truth.empty()) {
+    label = ReadPointLabelsCsv(truth, rows.num_rows);
+    in.has_truth = true;
+    in.truth_from = truth;
+  }
+  in.first_frame = begin;
+  in.num_rows = rows.num_rows;
+  in.world_from_input = UpToY(a.up.empty() ? "+y" : a.up);
+  for (int f = begin; f < end; ++f) {
+    in.points.push_back(rows.points[f]);
+    in.row.push_back(rows.row[f]);
+    in.truth.emplace_back(rows.points[f].size(), -1);
+    if (!in.has_truth) continue;
+    for (size_t k = 0; k < rows.row[f].size(); ++k) {
+      const std::string& l = label[rows.row[f][k]];
+      if (l.empty()) continue;
+      in.truth.back()[k] = subject.FindMarker(l);
+      if (in.truth.back()[k] < 0) ++in.unknown_labels;
+    }
+  }
+  return in;
+}
+
+// Rows numbered frame by frame (the points.csv this command writes).
+void NumberRows(Input* in) {
+  in->row.assign(in->points.size(), {});
+  long r = 0;
+  for (size_t f = 0; f < in->points.size(); ++f) {
+    for (size_t k = 0; k < in->points[f].size(); ++k) in->row[f].push_back(r++);
+  }
+  in->num_rows = r;
 }
 
 }  // namespace
@@ -56,98 +178,117 @@ void ParseRange(const std::string& text, const C3dData& data, int* begin, int* e
 void AddLabelCommand(CLI::App& app) {
   auto a = std::make_shared<LabelArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "label", "Label the 3-D points of a C3D recording with a calibrated subject (swarmcap subject), and score "
-               "the labels against the file's own");
-  cmd->add_option("--c3d", a->c3d, "recording whose points to label (its labels are used only to score)")->required();
+      "label", "Label unlabelled 3-D points (a C3D with its labels dropped, or a take's points.csv) with a calibrated "
+               "subject (swarmcap subject), and score the labels against the truth");
+  auto* c3d = cmd->add_option("--c3d", a->c3d, "recording whose points to label (its labels are used only to score)");
+  auto* pts = cmd->add_option("--points", a->points,
+                              "points.csv (frame,x,y,z metres) to label; its point_labels.csv, when beside it, scores");
+  c3d->excludes(pts);
+  pts->excludes(c3d);
+  cmd->add_option("--truth", a->truth, "point_labels.csv (row,marker) to score --points against");
   cmd->add_option("--subject", a->subject, "subject folder (subject.json) from swarmcap subject")->required();
-  cmd->add_option("--frames", a->frames, "frames A:B of the recording (its own frame numbers, B exclusive)");
-  cmd->add_option("--gate-mm", a->gate_mm, "a marker takes no point farther than this (1..1000 mm)")
+  cmd->add_option("--frames", a->frames,
+                  "frames A:B (B exclusive): the C3D's own frame numbers, or points.csv's frames");
+  cmd->add_option("--up", a->up,
+                  "the input's up axis (+x -x +y -y +z -z; default: the subject's for a C3D, +y for points.csv)");
+  cmd->add_option("--gate-mm", a->gate_mm, "largest gate: no marker takes a point farther from its prediction (1..1000 mm)")
       ->capture_default_str();
-  cmd->add_option("--out", a->out, "folder to write (labels.csv, markers.c3d, summary.json)")->required();
+  cmd->add_option("--detection-rate", a->perturb.detection_rate,
+                  "keep each truly labelled point with this probability (measuring: the paper's DR)")
+      ->capture_default_str();
+  cmd->add_option("--false-positives", a->perturb.false_positives_pct,
+                  "add Poisson(this % x the subject's markers) ghost points per frame in the body's box")
+      ->capture_default_str();
+  cmd->add_option("--noise-mm", a->perturb.noise_mm, "move every point by Gaussian noise of this sd per axis (mm)")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->perturb.seed, "seed of the added drop-outs, ghosts and noise")->capture_default_str();
+  cmd->add_option("--out", a->out, "folder to write (labels.csv, markers.csv, markers.c3d, summary.json)")->required();
   cmd->add_flag("--quiet", a->quiet, "print nothing but warnings and errors");
   AddForceFlag(cmd, &a->force);
   cmd->callback([a] {
+    if (a->c3d.empty() == a->points.empty()) throw UsageError("give one of --c3d and --points");
+    if (!a->truth.empty() && a->points.empty()) throw UsageError("--truth scores --points (a C3D has its own labels)");
     if (!(a->gate_mm >= 1.0 && a->gate_mm <= 1000.0)) throw UsageError("--gate-mm must be in [1, 1000]");
+    std::string error;
+    if (!a->perturb.IsValid(&error)) throw UsageError(error);
     const std::string subject_path =
         std::filesystem::is_directory(a->subject) ? a->subject + "/subject.json" : a->subject;
-    OutputFolder out(a->out, OutputRule{"label", a->force, {a->c3d, a->subject}});
+    const std::string input = a->c3d.empty() ? a->points : a->c3d;
+    std::vector<std::string> inputs = {input, a->subject};
+    if (!a->truth.empty()) inputs.push_back(a->truth);
+    OutputFolder out(a->out, OutputRule{"label", a->force, inputs});
     const Subject subject = ReadSubjectJson(subject_path);
-    const C3dData data = ReadC3d(a->c3d);
-    int begin, end;
-    ParseRange(a->frames, data, &begin, &end);
-    const double mpu = data.MetresPerUnit();
-    if (!(mpu > 0)) throw InputError(data.path, 0, "POINT:UNITS", QuoteInput(data.units) + " is not a length unit");
-
-    // The points: every labelled trajectory and unlabelled reconstruction
-    // (not a model's outputs or segment axes), with its true label.
-    const std::vector<C3dPointKind> kinds = ClassifyPoints(data);
-    std::vector<int> true_marker(data.num_points, -1);
-    std::vector<char> used(data.num_points, 0);
-    bool has_labels = false;
-    for (int p = 0; p < data.num_points; ++p) {
-      if (kinds[p] != C3dPointKind::kMarker && kinds[p] != C3dPointKind::kUnlabelled) continue;
-      used[p] = 1;
-      if (kinds[p] == C3dPointKind::kMarker) {
-        true_marker[p] = subject.FindMarker(data.labels[p]);
-        has_labels = has_labels || true_marker[p] >= 0;
-      }
+    Input in = a->c3d.empty() ? FromPoints(*a, subject) : FromC3d(*a, subject);
+    if (a->perturb.active()) {
+      PerturbPoints(a->perturb, static_cast<int>(subject.markers.size()), &in.points, &in.truth);
+      in.write_points = true;
     }
-    const int n = end - begin;
-    std::vector<std::vector<Eigen::Vector3d>> points(n);
-    std::vector<std::vector<int>> point_ids(n), truth(n);
+    if (in.write_points) NumberRows(&in);
+    const int n = static_cast<int>(in.points.size());
+
+    // Label in the model's axes.
+    std::vector<std::vector<Eigen::Vector3d>> world(n);
     for (int i = 0; i < n; ++i) {
-      const int f = begin - data.first_frame + i;
-      for (int p = 0; p < data.num_points; ++p) {
-        if (!used[p] || data.Missing(f, p)) continue;
-        const size_t s = data.Index(f, p);
-        const Eigen::Vector3d x(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2]);
-        points[i].push_back(subject.world_from_lab * (mpu * x));
-        point_ids[i].push_back(p);
-        truth[i].push_back(true_marker[p]);
-      }
+      for (const Eigen::Vector3d& x : in.points[i]) world[i].push_back(in.world_from_input * x);
     }
     PointLabelOptions options;
     options.gate_m = a->gate_mm / 1000.0;
-    const PointLabelling result = LabelPoints(subject, points, options);
-    const LabelScore score = ScoreLabels(result.labels, truth);
+    options.min_gate_m = std::min(options.min_gate_m, options.gate_m);
+    const auto t0 = std::chrono::steady_clock::now();
+    const PointLabelling result = LabelPoints(subject, world, options);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const LabelScore score = ScoreLabels(result.labels, in.truth);
 
-    // labels.csv: one row per point of every frame.
-    std::ostringstream csv;
-    csv << "frame,point,marker\n";
-    long labelled = 0, ghosts = 0;
+    // labels.csv (and the points it numbers, when they are not the input's).
+    std::vector<std::string> label_of_row(in.num_rows);
+    std::vector<std::string> truth_of_row(in.num_rows);
+    long labelled = 0, unlabelled = 0;
     for (int i = 0; i < n; ++i) {
-      for (size_t k = 0; k < points[i].size(); ++k) {
+      for (size_t k = 0; k < in.points[i].size(); ++k) {
         const int m = result.labels[i][k];
-        csv << (begin + i) << ',' << point_ids[i][k] << ',' << (m >= 0 ? subject.markers[m].label : "") << '\n';
-        (m >= 0 ? labelled : ghosts)++;
+        if (m >= 0) label_of_row[in.row[i][k]] = subject.markers[m].label;
+        if (in.truth[i][k] >= 0) truth_of_row[in.row[i][k]] = subject.markers[in.truth[i][k]].label;
+        (m >= 0 ? labelled : unlabelled)++;
       }
     }
-    WriteFileAtomically(out.Path("labels.csv"), csv.str());
+    WriteFileAtomically(out.Path("labels.csv"), PointLabelsCsv(label_of_row));
+    if (in.write_points) {
+      std::vector<std::vector<Eigen::Vector3d>> numbered(in.first_frame + n);
+      for (int i = 0; i < n; ++i) numbered[in.first_frame + i] = in.points[i];
+      WriteFileAtomically(out.Path("points.csv"), PointsCsv(numbered));
+      if (in.has_truth) WriteFileAtomically(out.Path("point_labels.csv"), PointLabelsCsv(truth_of_row));
+    }
 
-    // markers.c3d: the subject's markers as labelled, in the file's axes and units.
+    // markers.csv (metres, the input's axes) and markers.c3d (mm).
+    const int num_markers = static_cast<int>(subject.markers.size());
+    std::string csv = "frame,marker,x,y,z\n";
     C3dData c;
     c.path = out.Path("markers.c3d");
-    c.rate_hz = data.rate_hz;
-    c.units = data.units;
+    c.rate_hz = in.rate_hz;
+    c.units = "mm";
     c.point_scale = -1.0;
-    c.first_frame = begin;
+    c.first_frame = in.first_frame + 1;
     c.num_frames = n;
-    c.num_points = static_cast<int>(subject.markers.size());
+    c.num_points = num_markers;
     for (const SubjectMarker& m : subject.markers) c.labels.push_back(m.label);
     c.descriptions.assign(c.num_points, "");
     c.AllocateSamples();
     for (int i = 0; i < n; ++i) {
-      for (size_t k = 0; k < points[i].size(); ++k) {
-        const int m = result.labels[i][k];
-        if (m < 0) continue;
-        const int f_src = begin - data.first_frame + i;
-        const size_t src = data.Index(f_src, point_ids[i][k]);
+      std::vector<int> point_of_marker(num_markers, -1);
+      for (size_t k = 0; k < in.points[i].size(); ++k) {
+        if (result.labels[i][k] >= 0) point_of_marker[result.labels[i][k]] = static_cast<int>(k);
+      }
+      for (int m = 0; m < num_markers; ++m) {
+        if (point_of_marker[m] < 0) continue;
+        const Eigen::Vector3d& x = in.points[i][point_of_marker[m]];
+        csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f}\n", in.first_frame + i, subject.markers[m].label, x.x(), x.y(),
+                           x.z());
         const size_t dst = c.Index(i, m);
-        for (int j = 0; j < 3; ++j) c.xyz[3 * dst + j] = data.xyz[3 * src + j];
-        c.residual[dst] = std::max(0.0f, data.residual[src]);
-        c.camera_mask[dst] = data.camera_mask[src];
+        for (int j = 0; j < 3; ++j) c.xyz[3 * dst + j] = static_cast<float>(1000.0 * x[j]);
+        c.residual[dst] = 0.0f;
       }
     }
+    WriteFileAtomically(out.Path("markers.csv"), csv);
     WriteC3d(c, out.Path("markers.c3d"));
 
     double rms_sum = 0;
@@ -157,29 +298,46 @@ void AddLabelCommand(CLI::App& app) {
     }
     nlohmann::ordered_json j;
     j["format"] = "swarmcap-labels";
-    j["c3d"] = a->c3d;
+    j["input"] = input;
     j["subject"] = subject_path;
-    j["frames"] = {begin, end};
-    j["points"] = labelled + ghosts;
+    j["frames"] = n;
+    j["points"] = labelled + unlabelled;
     j["labelled"] = labelled;
-    j["unlabelled"] = ghosts;
+    j["unlabelled"] = unlabelled;
     j["gate_mm"] = a->gate_mm;
+    if (a->perturb.active()) {
+      j["added"] = {{"detection_rate", a->perturb.detection_rate},
+                    {"false_positives_pct", a->perturb.false_positives_pct},
+                    {"noise_mm", a->perturb.noise_mm},
+                    {"seed", a->perturb.seed}};
+    }
+    j["starts"] = result.starts;
+    j["noise_estimate_mm"] = result.noise_mm;
     j["mean_fit_rms_mm"] = rms_n ? rms_sum / rms_n : 0.0;
-    if (has_labels) {
-      j["score"] = {{"against", "the file's own labels"}, {"precision", score.precision()},
-                    {"recall", score.recall()}, {"f1", score.f1()}, {"true_positives", score.true_positives},
-                    {"false_positives", score.false_positives}, {"false_negatives", score.false_negatives}};
+    j["ms_per_frame"] = n ? ms / n : 0.0;
+    if (in.has_truth) {
+      j["score"] = {{"against", in.truth_from},
+                    {"precision", score.precision()},
+                    {"recall", score.recall()},
+                    {"f1", score.f1()},
+                    {"true_positives", score.true_positives},
+                    {"false_positives", score.false_positives},
+                    {"false_negatives", score.false_negatives},
+                    {"labels_not_in_subject", in.unknown_labels}};
     }
     WriteFileAtomically(out.Path("summary.json"), j.dump(2) + "\n");
     out.Commit();
     if (!a->quiet) {
-      std::printf("labelled %d frames (%ld points: %ld labelled, %ld left unlabelled), mean fit %.1f mm\n", n,
-                  labelled + ghosts, labelled, ghosts, rms_n ? rms_sum / rms_n : 0.0);
-      if (has_labels) {
-        std::printf("against the file's labels: precision %.4f recall %.4f F1 %.4f\n", score.precision(),
+      std::printf("labelled %d frames (%ld points: %ld labelled, %ld left unlabelled) in %.2f ms per frame, %d start%s, "
+                  "mean fit %.1f mm\n",
+                  n, labelled + unlabelled, labelled, unlabelled, n ? ms / n : 0.0, result.starts,
+                  result.starts == 1 ? "" : "s", rms_n ? rms_sum / rms_n : 0.0);
+      if (in.has_truth) {
+        std::printf("against %s: precision %.4f recall %.4f F1 %.4f\n", in.truth_from.c_str(), score.precision(),
                     score.recall(), score.f1());
       }
-      std::printf("wrote %s/labels.csv, markers.c3d, summary.json\n", a->out.c_str());
+      std::printf("wrote %s/labels.csv, markers.csv, markers.c3d%s, summary.json\n", a->out.c_str(),
+                  in.write_points ? ", points.csv" : "");
     }
   });
 }

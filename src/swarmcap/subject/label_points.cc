@@ -4,74 +4,413 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <tuple>
+#include <utility>
+#include <cstdio>
+#include <cstdlib>
 
+#include <Eigen/Cholesky>
+
+#include "swarmcap/body/kinematics.h"
 #include "swarmcap/util/error.h"
+#include "swarmcap/util/random.h"
 
 namespace swarmcap {
 namespace {
 
-// Each marker takes its nearest free point within `gate`, closest pairs
-// first. Returns point_of_marker (-1: none).
-std::vector<int> Assign(const Eigen::Matrix3Xd& model, const std::vector<Eigen::Vector3d>& pts, double gate) {
-  std::vector<std::tuple<double, int, int>> pairs;
-  for (int m = 0; m < model.cols(); ++m) {
-    for (int p = 0; p < static_cast<int>(pts.size()); ++p) {
-      const double d = (model.col(m) - pts[p]).norm();
-      if (d <= gate) pairs.emplace_back(d, m, p);
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The subject's markers on its body model: forward kinematics, and a pose
+// fit with the analytic Jacobian (each Euler factor's world axis crossed
+// with the lever arm, as MarkerJacobian does for the 19 virtual markers).
+class SubjectKinematics {
+ public:
+  explicit SubjectKinematics(const Subject& subject) : model_(SubjectBodyModel(subject)), data_(model_) {
+    const int n = static_cast<int>(subject.markers.size());
+    const Eigen::VectorXd rest = model_.RestPose();
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model_, rest);
+    ForwardKinematics(model_, rest, &data_);
+    joint_.resize(n);
+    local_.resize(n);
+    for (int m = 0; m < n; ++m) {
+      joint_[m] = subject.markers[m].joint;
+      local_[m] = data_.joint_rotation[joint_[m]].transpose() * (x.col(m) - data_.joint_origin[joint_[m]]);
     }
-  }
-  std::sort(pairs.begin(), pairs.end());
-  std::vector<int> point_of_marker(model.cols(), -1);
-  std::vector<char> taken(pts.size(), 0);
-  for (const auto& [d, m, p] : pairs) {
-    if (point_of_marker[m] >= 0 || taken[p]) continue;
-    point_of_marker[m] = p;
-    taken[p] = 1;
-  }
-  return point_of_marker;
-}
-
-struct IcpResult {
-  std::vector<int> point_of_marker;
-  double cost = 0.0;  // sum over markers of min(distance, gate)^2
-  double rms_mm = std::numeric_limits<double>::quiet_NaN();
-};
-
-IcpResult Icp(const Subject& subject, const BodyModel& model, const std::vector<Eigen::Vector3d>& pts,
-              const std::vector<double>& gates, double prior_rad, Eigen::VectorXd* q) {
-  const Eigen::VectorXd predicted = *q;
-  const int num_markers = static_cast<int>(subject.markers.size());
-  IcpResult r;
-  for (double gate : gates) {
-    const std::vector<int> pom = Assign(SubjectMarkerPositions(subject, model, *q), pts, gate);
-    Eigen::Matrix3Xd measured(3, num_markers);
-    int n = 0;
-    for (int m = 0; m < num_markers; ++m) {
-      if (pom[m] < 0) {
-        measured.col(m).setConstant(std::numeric_limits<double>::quiet_NaN());
-      } else {
-        measured.col(m) = pts[pom[m]];
-        ++n;
+    for (int k = 0; k < kNumModelJoints; ++k) {
+      for (int j = k; j >= 0; j = model_.parent(j)) path_[k].push_back(j);
+    }
+    // The knees as hinges: of each knee's three Euler factors, the one
+    // whose axis at rest is closest to the body's left-right axis (flexion)
+    // is free; the other two (ab/adduction, twist) are held to rest with
+    // sd kKneeSd. Without it the 3-DOF knee leaves the thigh's twist free,
+    // and a thigh marker can swap for a ghost riding the thigh (the walk's
+    // extra points sit 6 cm from the markers, rigid with their segments).
+    constexpr double kKneeSd = 0.3;  // rad
+    rest_ = rest;
+    hinge_w_.setZero();
+    const Eigen::Matrix3d root = data_.joint_rotation[0];
+    for (int k : {kLKneeJoint, kRKneeJoint}) {
+      int flexion = 0;
+      double best = -1;
+      for (int f = 0; f < 3; ++f) {
+        const double c = std::abs((root.transpose() * data_.joint_axes[k].col(f)).x());
+        if (c > best) best = c, flexion = f;
+      }
+      for (int f = 0; f < 3; ++f) {
+        if (f != flexion) hinge_w_[FirstParam(k) + f] = 0.01 / kKneeSd;
       }
     }
-    if (n < 3) break;
-    // Each round from the prediction, pulled towards it (a segment whose
-    // markers are missing holds its predicted pose).
-    if (prior_rad > 0) *q = predicted;
-    r.rms_mm = FitSubjectPose(subject, measured, q, prior_rad);
   }
-  const double gate = gates.back();
-  const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, *q);
-  r.point_of_marker = Assign(x, pts, gate);
-  for (int m = 0; m < num_markers; ++m) {
-    const double d = r.point_of_marker[m] < 0 ? gate : (x.col(m) - pts[r.point_of_marker[m]]).norm();
+  SubjectKinematics(const SubjectKinematics&) = delete;
+  SubjectKinematics& operator=(const SubjectKinematics&) = delete;
+
+  int num_markers() const { return static_cast<int>(joint_.size()); }
+  const BodyModel& model() const { return model_; }
+
+  // Marker positions of pose q (world, metres), one column per marker.
+  void Positions(const Eigen::VectorXd& q, Eigen::Matrix3Xd* x) {
+    ForwardKinematics(model_, q, &data_);
+    x->resize(3, num_markers());
+    for (int m = 0; m < num_markers(); ++m) x->col(m) = Marker(m);
+  }
+
+  // Fits q to `target` (NaN columns: not recorded): Levenberg-Marquardt on
+  // Huber(huber_m) marker residuals plus prior_w^2 |q - q0|^2 / 2 (the
+  // Ceres fit's weighting: one prior sd of 0.01 / prior_w weighs as a 1 cm
+  // residual). Returns the RMS residual in mm (NaN: no target).
+  double Fit(const Eigen::Matrix3Xd& target, const Eigen::VectorXd& q0, double prior_w, double huber_m,
+             int max_iterations, Eigen::VectorXd* q) {
+    std::vector<int> used;
+    for (int m = 0; m < num_markers(); ++m) {
+      if (target.col(m).allFinite()) used.push_back(m);
+    }
+    if (used.empty()) return kNaN;
+    using Mat = Eigen::Matrix<double, kNumBodyParams, kNumBodyParams>;
+    using Vec = Eigen::Matrix<double, kNumBodyParams, 1>;
+    double mu = 1e-3;
+    double cost = Cost(target, used, q0, prior_w, huber_m, *q);
+    Eigen::Matrix<double, 3, kNumBodyParams> jac;
+    for (int it = 0; it < max_iterations; ++it) {
+      ForwardKinematics(model_, *q, &data_);
+      Mat h = Mat::Identity() * (prior_w * prior_w + 1e-8);
+      Vec g = prior_w * prior_w * (*q - q0);
+      h.diagonal() += hinge_w_.cwiseAbs2();
+      g += hinge_w_.cwiseAbs2().cwiseProduct(*q - rest_);
+      for (int m : used) {
+        const Eigen::Vector3d x = Marker(m);
+        const Eigen::Vector3d r = x - target.col(m);
+        const double n = r.norm();
+        const double w = n <= huber_m ? 1.0 : huber_m / n;
+        jac.setZero();
+        jac.leftCols<3>().setIdentity();
+        for (int j : path_[joint_[m]]) {
+          const Eigen::Vector3d lever = x - data_.joint_origin[j];
+          const int first = j == 0 ? 3 : FirstParam(j);
+          for (int f = 0; f < 3; ++f) jac.col(first + f) = data_.joint_axes[j].col(f).cross(lever);
+        }
+        h.noalias() += w * jac.transpose() * jac;
+        g.noalias() += w * jac.transpose() * r;
+      }
+      bool improved = false;
+      for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
+        Mat damped = h;
+        damped.diagonal() *= 1.0 + mu;
+        const Vec step = -damped.ldlt().solve(g);
+        const Eigen::VectorXd trial = *q + step;
+        const double c = Cost(target, used, q0, prior_w, huber_m, trial);
+        if (c <= cost) {
+          improved = true;
+          const double gain = cost - c;
+          *q = trial;
+          cost = c;
+          mu = std::max(1e-6, mu * 0.3);
+          if (step.norm() < 1e-6 || gain < 1e-12) it = max_iterations;
+        } else {
+          mu *= 10.0;
+        }
+      }
+      if (!improved) break;
+    }
+    ForwardKinematics(model_, *q, &data_);
+    double sum2 = 0;
+    for (int m : used) sum2 += (Marker(m) - target.col(m)).squaredNorm();
+    return 1000.0 * std::sqrt(sum2 / static_cast<double>(used.size()));
+  }
+
+ private:
+  Eigen::Vector3d Marker(int m) const {
+    return data_.joint_rotation[joint_[m]] * local_[m] + data_.joint_origin[joint_[m]];
+  }
+  double Cost(const Eigen::Matrix3Xd& target, const std::vector<int>& used, const Eigen::VectorXd& q0, double prior_w,
+              double huber_m, const Eigen::VectorXd& q) {
+    ForwardKinematics(model_, q, &data_);
+    double c = 0.5 * prior_w * prior_w * (q - q0).squaredNorm() +
+               0.5 * hinge_w_.cwiseProduct(q - rest_).squaredNorm();
+    for (int m : used) {
+      const double n = (Marker(m) - target.col(m)).norm();
+      c += n <= huber_m ? 0.5 * n * n : huber_m * (n - 0.5 * huber_m);
+    }
+    return c;
+  }
+
+  BodyModel model_;
+  BodyData data_;
+  std::vector<int> joint_;
+  std::vector<Eigen::Vector3d> local_;  // offset in the joint's frame
+  std::array<std::vector<int>, kNumModelJoints> path_;  // joint ... root
+  Eigen::Matrix<double, kNumBodyParams, 1> rest_, hinge_w_;  // the knees' hinge prior
+};
+
+// Gated one-to-one assignment of `markers` (their predictions and gates)
+// to the points not yet taken: Hungarian over squared distances, each
+// marker's 'none' at its gate squared. Writes point_of_marker and taken.
+void AssignGated(const std::vector<int>& markers, const Eigen::Matrix3Xd& predicted, const std::vector<double>& gate,
+                 const std::vector<Eigen::Vector3d>& pts, std::vector<int>* point_of_marker,
+                 std::vector<char>* taken) {
+  if (markers.empty()) return;
+  // The candidate points: free, within some marker's gate.
+  std::vector<int> cand;
+  for (int p = 0; p < static_cast<int>(pts.size()); ++p) {
+    if ((*taken)[p]) continue;
+    for (int m : markers) {
+      if ((predicted.col(m) - pts[p]).squaredNorm() <= gate[m] * gate[m]) {
+        cand.push_back(p);
+        break;
+      }
+    }
+  }
+  if (cand.empty()) return;
+  const int rows = static_cast<int>(markers.size());
+  const int cols = static_cast<int>(cand.size()) + rows;  // the points, then one 'none' per marker
+  std::vector<double> cost(static_cast<size_t>(rows) * cols);
+  for (int r = 0; r < rows; ++r) {
+    const int m = markers[r];
+    const double none = gate[m] * gate[m];
+    double* row = cost.data() + static_cast<size_t>(r) * cols;
+    for (size_t c = 0; c < cand.size(); ++c) {
+      const double d2 = (predicted.col(m) - pts[cand[c]]).squaredNorm();
+      row[c] = d2 <= none ? d2 : 2.0 * none + 1.0;
+    }
+    for (int c = static_cast<int>(cand.size()); c < cols; ++c) row[c] = none;
+  }
+  const std::vector<int> col = AssignMinCost(cost, rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    if (col[r] >= static_cast<int>(cand.size())) continue;
+    const int m = markers[r], p = cand[col[r]];
+    if ((predicted.col(m) - pts[p]).squaredNorm() > gate[m] * gate[m]) continue;
+    (*point_of_marker)[m] = p;
+    (*taken)[p] = 1;
+  }
+}
+
+Eigen::Matrix3Xd Targets(const std::vector<int>& point_of_marker, const std::vector<Eigen::Vector3d>& pts,
+                         const std::vector<Eigen::Vector3d>* bias) {
+  Eigen::Matrix3Xd t(3, static_cast<Eigen::Index>(point_of_marker.size()));
+  for (size_t m = 0; m < point_of_marker.size(); ++m) {
+    if (point_of_marker[m] < 0) {
+      t.col(m).setConstant(kNaN);
+    } else {
+      t.col(m) = pts[point_of_marker[m]] - (bias ? (*bias)[m] : Eigen::Vector3d::Zero());
+    }
+  }
+  return t;
+}
+
+struct StartResult {
+  std::vector<int> point_of_marker;
+  double cost = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd q;
+};
+
+// ICP from one start pose: shrinking gates, assignment, fit (no prior).
+StartResult Icp(SubjectKinematics& kin, const std::vector<Eigen::Vector3d>& pts, const std::vector<double>& gates,
+                double final_gate, Eigen::VectorXd q) {
+  const int n = kin.num_markers();
+  Eigen::Matrix3Xd x;
+  std::vector<int> all(n);
+  for (int m = 0; m < n; ++m) all[m] = m;
+  StartResult r;
+  for (double g : gates) {
+    kin.Positions(q, &x);
+    std::vector<int> pom(n, -1);
+    std::vector<char> taken(pts.size(), 0);
+    AssignGated(all, x, std::vector<double>(n, g), pts, &pom, &taken);
+    int found = 0;
+    for (int p : pom) found += p >= 0;
+    if (found < 3) break;
+    kin.Fit(Targets(pom, pts, nullptr), q, 0.0, 0.01, 10, &q);
+  }
+  kin.Positions(q, &x);
+  r.point_of_marker.assign(n, -1);
+  std::vector<char> taken(pts.size(), 0);
+  AssignGated(all, x, std::vector<double>(n, final_gate), pts, &r.point_of_marker, &taken);
+  r.cost = 0;
+  for (int m = 0; m < n; ++m) {
+    const double d = r.point_of_marker[m] < 0 ? final_gate : (x.col(m) - pts[r.point_of_marker[m]]).norm();
     r.cost += d * d;
   }
+  r.q = q;
   return r;
 }
 
+// Sum over `markers` of min(distance to the nearest point, gate)^2 (a
+// chamfer cost: no assignment, cheap enough to score thousands of poses).
+double Chamfer(const Eigen::Matrix3Xd& x, const std::vector<int>& markers, const std::vector<Eigen::Vector3d>& pts,
+               double gate) {
+  double c = 0;
+  for (int m : markers) {
+    double best = gate * gate;
+    for (const Eigen::Vector3d& p : pts) best = std::min(best, (x.col(m) - p).squaredNorm());
+    c += best;
+  }
+  return c;
+}
+
+// A limb that ICP left on a wrong minimum (a leg in swing, knee bent, fitted
+// to ghosts beside it) is searched again, joint by joint from the trunk out
+// (shoulder, elbow, wrist; hip, knee, ankle; neck): from each of a few best
+// poses so far, random angles of the joint scored by the chamfer cost of the
+// limb's markers, the best few refined by ICP of the whole body; a beam of
+// the cheapest whole-body ICP costs goes on to the next joint.
+void SearchLimbs(SubjectKinematics& kin, const std::vector<int>& joint_of_marker,
+                 const std::vector<Eigen::Vector3d>& pts, StartResult* start) {
+  constexpr double kCoarseGate = 0.15;
+  constexpr int kSamples = 1000, kRefined = 3, kBeam = 3;
+  const std::vector<double> refine_gates = {0.15, 0.08, 0.05};
+  Rng rng(0x5eed);
+  Eigen::Matrix3Xd x;
+  for (int root : {kLShoulderJoint, kRShoulderJoint, kLHipJoint, kRHipJoint, kNeckJoint}) {
+    std::vector<int> chain, markers;
+    for (int j = 1; j < kNumModelJoints; ++j) {
+      int a = j;
+      while (a > 0 && a != root) a = kin.model().parent(a);
+      if (a != root) continue;
+      chain.push_back(j);
+      for (size_t m = 0; m < joint_of_marker.size(); ++m) {
+        if (joint_of_marker[m] == j) markers.push_back(static_cast<int>(m));
+      }
+    }
+    if (markers.size() < 2) continue;
+    std::vector<StartResult> beam = {*start};
+    for (int j : chain) {
+      std::vector<StartResult> next = beam;
+      for (const StartResult& b : beam) {
+        std::vector<std::pair<double, Eigen::VectorXd>> scored;
+        for (int s = 0; s < kSamples; ++s) {
+          Eigen::VectorXd trial = b.q;
+          for (int i = 0; i < 3; ++i) trial[FirstParam(j) + i] += rng.Uniform(-std::numbers::pi, std::numbers::pi);
+          kin.Positions(trial, &x);
+          scored.emplace_back(Chamfer(x, markers, pts, kCoarseGate), std::move(trial));
+        }
+        std::partial_sort(scored.begin(), scored.begin() + kRefined, scored.end(),
+                          [](const auto& l, const auto& r) { return l.first < r.first; });
+        for (int k = 0; k < kRefined; ++k) next.push_back(Icp(kin, pts, refine_gates, 0.05, scored[k].second));
+      }
+      std::sort(next.begin(), next.end(), [](const StartResult& l, const StartResult& r) { return l.cost < r.cost; });
+      if (static_cast<int>(next.size()) > kBeam) next.resize(kBeam);
+      beam = std::move(next);
+    }
+    if (std::getenv("LABEL_DEBUG")) std::fprintf(stderr, "limb %d: cost %.6f -> %.6f\n", root, start->cost, beam.front().cost);
+    *start = beam.front();
+  }
+}
+
+// The start: the subject standing at the points' centre, every heading and
+// a few heights, each refined by ICP; the cheapest, its limbs searched
+// again (SearchLimbs) and refined.
+StartResult Start(SubjectKinematics& kin, const std::vector<int>& joint_of_marker,
+                  const std::vector<Eigen::Vector3d>& pts, const PointLabelOptions& options) {
+  // The body's centre: the per-axis median (ghost points far from the body
+  // do not move it), then the mean of the points within 1 m of it.
+  Eigen::Vector3d median;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> v;
+    for (const Eigen::Vector3d& p : pts) v.push_back(p[axis]);
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    median[axis] = v[v.size() / 2];
+  }
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int near = 0;
+  for (const Eigen::Vector3d& p : pts) {
+    if ((p - median).norm() < 1.0) centroid += p, ++near;
+  }
+  centroid = near > 0 ? Eigen::Vector3d(centroid / near) : median;
+  std::vector<double> gates = {0.30, 0.20, 0.12, 0.08, 0.05, 0.03};
+  if (options.icp_rounds < static_cast<int>(gates.size())) gates.erase(gates.begin(), gates.end() - options.icp_rounds);
+  StartResult best;
+  Eigen::Matrix3Xd x;
+  for (int h = 0; h < options.yaw_hypotheses; ++h) {
+    for (double lift : {-0.3, -0.15, 0.0, 0.15, 0.3}) {
+      Eigen::VectorXd q = kin.model().RestPose();
+      q.head<3>().setZero();
+      q[3] = 2.0 * std::numbers::pi * h / options.yaw_hypotheses;  // yaw about the up axis
+      kin.Positions(q, &x);
+      q.head<3>() = centroid - x.rowwise().mean();
+      q[1] += lift;
+      StartResult r = Icp(kin, pts, gates, 0.05, q);
+      if (r.cost < best.cost) best = std::move(r);
+    }
+  }
+  SearchLimbs(kin, joint_of_marker, pts, &best);
+  return best;
+}
+
+// Per-marker tracking state.
+struct MarkerState {
+  Eigen::Vector3d last = Eigen::Vector3d::Zero(), last2 = Eigen::Vector3d::Zero();
+  int last_frame = -1000000, last2_frame = -1000000;
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();  // recorded - model, smoothed
+  double var_traj = 0, var_model = 0, var_fused = 0;  // running squared innovations (m^2)
+};
+
 }  // namespace
+
+std::vector<int> AssignMinCost(const std::vector<double>& cost, int rows, int cols) {
+  SWARMCAP_CHECK(rows <= cols && cost.size() == static_cast<size_t>(rows) * cols);
+  // Potentials u (rows), v (cols); way: the column before on the shortest
+  // augmenting path. 1-based with column 0 as the virtual start.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> u(rows + 1, 0.0), v(cols + 1, 0.0), minv(cols + 1);
+  std::vector<int> p(cols + 1, 0), way(cols + 1, 0);
+  std::vector<char> used(cols + 1);
+  for (int i = 1; i <= rows; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::fill(minv.begin(), minv.end(), inf);
+    std::fill(used.begin(), used.end(), 0);
+    do {
+      used[j0] = 1;
+      const int i0 = p[j0];
+      double delta = inf;
+      int j1 = 0;
+      const double* row = cost.data() + static_cast<size_t>(i0 - 1) * cols;
+      for (int j = 1; j <= cols; ++j) {
+        if (used[j]) continue;
+        const double cur = row[j - 1] - u[i0] - v[j];
+        if (cur < minv[j]) minv[j] = cur, way[j] = j0;
+        if (minv[j] < delta) delta = minv[j], j1 = j;
+      }
+      for (int j = 0; j <= cols; ++j) {
+        if (used[j]) {
+          u[p[j]] += delta;
+          v[j] -= delta;
+        } else {
+          minv[j] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[j0] != 0);
+    do {
+      const int j1 = way[j0];
+      p[j0] = p[j1];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  std::vector<int> col_of_row(rows, -1);
+  for (int j = 1; j <= cols; ++j) {
+    if (p[j] > 0) col_of_row[p[j] - 1] = j - 1;
+  }
+  return col_of_row;
+}
 
 bool PointLabelOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
@@ -79,7 +418,8 @@ bool PointLabelOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(gate_m > 0 && gate_m <= 1.0)) return fail("the labelling gate must be in (0, 1] m");
-  if (icp_rounds < 1 || icp_rounds > 100) return fail("ICP rounds must be in 1..100");
+  if (!(min_gate_m > 0 && min_gate_m <= gate_m)) return fail("the smallest gate must be in (0, gate] m");
+  if (icp_rounds < 1 || icp_rounds > 6) return fail("ICP rounds must be in 1..6");
   if (yaw_hypotheses < 1 || yaw_hypotheses > 360) return fail("yaw hypotheses must be in 1..360");
   if (!(prior_rad >= 0 && prior_rad <= 10)) return fail("the pose prior must be in [0, 10] rad");
   return true;
@@ -90,94 +430,193 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   SWARMCAP_CHECK(!subject.markers.empty());
-  const BodyModel model = SubjectBodyModel(subject);
+  SubjectKinematics kin(subject);
+  const int num_markers = kin.num_markers();
+  std::vector<int> joint_of_marker(num_markers);
+  for (int m = 0; m < num_markers; ++m) joint_of_marker[m] = subject.markers[m].joint;
   const int num_frames = static_cast<int>(points.size());
   PointLabelling out;
   out.labels.resize(num_frames);
   out.poses.resize(num_frames);
-  out.rms_mm.assign(num_frames, std::numeric_limits<double>::quiet_NaN());
+  out.rms_mm.assign(num_frames, kNaN);
+  out.started.assign(num_frames, 0);
 
-  // Each frame: a wide first round (a marker lost last frame can come
-  // back), then narrowing to the gate.
-  std::vector<double> track_gates(options.icp_rounds, options.gate_m);
-  for (int r = 0; r + 1 < options.icp_rounds; ++r) {
-    track_gates[r] = options.gate_m * std::pow(2.0, options.icp_rounds - 1 - r);
+  // Constants (measured on the shared real trials, docs in the header):
+  constexpr double kGateSigmas = 3.5;     // gate = this x the innovation's RMS
+  constexpr double kEma = 0.1;            // running innovations
+  constexpr double kDriftM = 0.002;       // residual (soft tissue, model) drift per frame, sd
+  constexpr double kGapGrowthM = 0.003;   // a hidden marker's model prediction loosens by this per frame
+  constexpr double kHuberM = 0.01;        // pose fit's robust scale
+  constexpr double kMinBiasM = 0.015;     // a marker's residual from the model is held within this or
+                                          // 2 x its calibration maximum + 5 mm
+  constexpr int kLostFrames = 10;         // frames with under a third of the markers: lost
+  constexpr int kRestartEvery = 25;       // at most one restart per this many frames
+  const double prior_w = options.prior_rad > 0 ? 0.01 / options.prior_rad : 0.0;
+
+  std::vector<MarkerState> st(num_markers);
+  std::vector<double> bias_limit(num_markers);
+  for (int m = 0; m < num_markers; ++m) {
+    bias_limit[m] = std::max(kMinBiasM, 2e-3 * subject.markers[m].max_mm + 0.005);
   }
-  const std::vector<double> first_gates = {0.30, 0.20, 0.12, 0.08, std::max(0.05, options.gate_m), options.gate_m};
+  auto reset_state = [&] {
+    for (MarkerState& s : st) {
+      s = MarkerState{};
+      s.var_traj = 0.005 * 0.005;
+      s.var_model = 0.015 * 0.015;
+      s.var_fused = 0.01 * 0.01;
+    }
+  };
+  double noise_var = 0.002 * 0.002;  // per axis (m^2): the second differences' robust estimate
+  int noise_samples = 0;
 
-  Eigen::VectorXd q = model.RestPose();
-  Eigen::VectorXd prev = q, prev2 = q;
+  Eigen::VectorXd q = kin.model().RestPose(), prev = q, prev2 = q;
   bool started = false;
-  int tracked = 0;  // frames since the start (for the velocity)
-  int last_start = 0;
-  constexpr int kRestartEvery = 25;
+  int tracked = 0, last_start = -kRestartEvery, lost_run = 0;
+  Eigen::Matrix3Xd x_pred, x_prev, x_fit, predicted(3, num_markers), pred_traj(3, num_markers);
+  std::vector<double> gate(num_markers), second_diff;
+  std::vector<char> has_traj(num_markers);
+  std::vector<int> all(num_markers);
+  for (int m = 0; m < num_markers; ++m) all[m] = m;
+
   for (int f = 0; f < num_frames; ++f) {
     const std::vector<Eigen::Vector3d>& pts = points[f];
     out.labels[f].assign(pts.size(), -1);
-    IcpResult result;
+    std::vector<int> pom(num_markers, -1);
+    std::vector<char> taken(pts.size(), 0);
+    const double noise_floor = std::max(options.min_gate_m, kGateSigmas * std::sqrt(3.0 * noise_var));
+    const double max_gate = std::max(options.gate_m, noise_floor);
     if (!started) {
-      if (pts.size() < 3) {
+      if (pts.size() < 3 || f - last_start < kRestartEvery) {
         out.poses[f] = q;
         continue;
       }
-      // The body's centre: the per-axis median (ghost points far from the
-      // body do not move it), then the mean of the points within 1 m of it.
-      Eigen::Vector3d median;
-      for (int axis = 0; axis < 3; ++axis) {
-        std::vector<double> v;
-        for (const Eigen::Vector3d& p : pts) v.push_back(p[axis]);
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        median[axis] = v[v.size() / 2];
-      }
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      int near = 0;
-      for (const Eigen::Vector3d& p : pts) {
-        if ((p - median).norm() < 1.0) centroid += p, ++near;
-      }
-      centroid = near > 0 ? Eigen::Vector3d(centroid / near) : median;
-      double best = std::numeric_limits<double>::infinity();
-      for (int h = 0; h < options.yaw_hypotheses; ++h) {
-        for (double lift : {-0.3, -0.15, 0.0, 0.15, 0.3}) {
-          // The subject standing, turned by the hypothesis, its markers'
-          // centroid on the points' centre (and above or below it: ghost
-          // points near the feet or the head move the centre).
-          Eigen::VectorXd qh = model.RestPose();
-          qh.head<3>().setZero();
-          qh[3] = 2.0 * std::numbers::pi * h / options.yaw_hypotheses;  // yaw about the up axis
-          qh.head<3>() = centroid - SubjectMarkerPositions(subject, model, qh).rowwise().mean();
-          qh[1] += lift;
-          IcpResult r = Icp(subject, model, pts, first_gates, 0.0, &qh);
-          if (r.cost < best) {
-            best = r.cost;
-            result = r;
-            q = qh;
-          }
-        }
-      }
+      StartResult s = Start(kin, joint_of_marker, pts, options);
+      q = s.q;
+      pom = s.point_of_marker;
+      reset_state();
       started = true;
       tracked = 0;
       last_start = f;
+      lost_run = 0;
+      ++out.starts;
+      out.started[f] = 1;
+      prev = prev2 = q;
+      out.rms_mm[f] = kin.Fit(Targets(pom, pts, nullptr), q, 0.0, kHuberM, 10, &q);
+      kin.Positions(q, &x_fit);
+      x_pred = x_fit;
     } else {
-      q = prev;
-      if (tracked >= 2) q += prev - prev2;  // constant velocity (once two frames are tracked)
-      result = Icp(subject, model, pts, track_gates, options.prior_rad, &q);
+      // 1. Predictions.
+      const Eigen::VectorXd q_pred = tracked >= 2 ? Eigen::VectorXd(2.0 * prev - prev2) : prev;
+      kin.Positions(q_pred, &x_pred);
+      kin.Positions(prev, &x_prev);
+      for (int m = 0; m < num_markers; ++m) {
+        MarkerState& s = st[m];
+        const Eigen::Vector3d model = x_pred.col(m) + s.bias;
+        const double gap = std::max(0, f - s.last_frame - 1);
+        const double var_model = s.var_model + gap * kGapGrowthM * kGapGrowthM;
+        has_traj[m] = s.last_frame == f - 1;
+        double var = var_model;
+        predicted.col(m) = model;
+        if (has_traj[m]) {
+          pred_traj.col(m) = s.last2_frame == f - 2 ? Eigen::Vector3d(2.0 * s.last - s.last2)
+                                                     : Eigen::Vector3d(s.last + x_pred.col(m) - x_prev.col(m));
+          const double wt = 1.0 / s.var_traj, wm = 1.0 / var_model;
+          predicted.col(m) = (wt * pred_traj.col(m) + wm * model) / (wt + wm);
+          var = s.var_fused;
+        }
+        gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
+      }
+      // 2. Assignment.
+      AssignGated(all, predicted, gate, pts, &pom, &taken);
+      // 3. Fit; a point far from the refitted model is let go.
+      q = q_pred;
+      for (int round = 0; round < 2; ++round) {
+        std::vector<Eigen::Vector3d> bias(num_markers);
+        for (int m = 0; m < num_markers; ++m) bias[m] = st[m].bias;
+        out.rms_mm[f] = kin.Fit(Targets(pom, pts, &bias), q_pred, prior_w, kHuberM, 8, &q);
+        kin.Positions(q, &x_fit);
+        bool dropped = false;
+        for (int m = 0; m < num_markers; ++m) {
+          if (pom[m] < 0) continue;
+          if ((x_fit.col(m) + st[m].bias - pts[pom[m]]).norm() > gate[m]) {
+            taken[pom[m]] = 0;
+            pom[m] = -1;
+            dropped = true;
+          }
+        }
+        if (!dropped) break;
+      }
+      // 4. The markers without a point, from the refitted pose.
+      std::vector<int> rest;
+      for (int m = 0; m < num_markers; ++m) {
+        if (pom[m] >= 0) continue;
+        const MarkerState& s = st[m];
+        const double gap = std::max(0, f - s.last_frame - 1);
+        const double var = s.var_model + gap * kGapGrowthM * kGapGrowthM;
+        predicted.col(m) = x_fit.col(m) + s.bias;
+        gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
+        rest.push_back(m);
+      }
+      const std::vector<int> before = pom;
+      AssignGated(rest, predicted, gate, pts, &pom, &taken);
+      if (pom != before) {
+        std::vector<Eigen::Vector3d> bias(num_markers);
+        for (int m = 0; m < num_markers; ++m) bias[m] = st[m].bias;
+        out.rms_mm[f] = kin.Fit(Targets(pom, pts, &bias), q_pred, prior_w, kHuberM, 4, &q);
+        kin.Positions(q, &x_fit);
+      }
     }
-    int taken = 0;
-    for (size_t m = 0; m < result.point_of_marker.size(); ++m) {
-      if (result.point_of_marker[m] >= 0) out.labels[f][result.point_of_marker[m]] = static_cast<int>(m), ++taken;
+
+    // 5. Updates.
+    const double beta = std::clamp(kDriftM * kDriftM / (kDriftM * kDriftM + noise_var), 0.05, 0.8);
+    second_diff.clear();
+    int found = 0;
+    for (int m = 0; m < num_markers; ++m) {
+      if (pom[m] < 0) continue;
+      ++found;
+      MarkerState& s = st[m];
+      const Eigen::Vector3d& z = pts[pom[m]];
+      out.labels[f][pom[m]] = m;
+      if (tracked > 0) {
+        const Eigen::Vector3d model = x_pred.col(m) + s.bias;
+        s.var_model += kEma * ((z - model).squaredNorm() - s.var_model);
+        if (has_traj[m]) {
+          s.var_traj += kEma * ((z - pred_traj.col(m)).squaredNorm() - s.var_traj);
+          const double wt = 1.0 / s.var_traj, wm = 1.0 / s.var_model;
+          const Eigen::Vector3d fused = (wt * pred_traj.col(m) + wm * model) / (wt + wm);
+          s.var_fused += kEma * ((z - fused).squaredNorm() - s.var_fused);
+        }
+      }
+      const Eigen::Vector3d residual = z - x_fit.col(m);
+      s.bias = tracked == 0 ? residual : Eigen::Vector3d(s.bias + beta * (residual - s.bias));
+      // The residual the calibration saw bounds it: a marker is not let
+      // drift onto a ghost beside it (soft tissue and the trunk's bending
+      // are in the calibration's residuals, max_mm).
+      const double n = s.bias.norm();
+      if (n > bias_limit[m]) s.bias *= bias_limit[m] / n;
+      if (s.last_frame == f - 1 && s.last2_frame == f - 2) {
+        second_diff.push_back((z - 2.0 * s.last + s.last2).squaredNorm());
+      }
+      s.last2 = s.last;
+      s.last2_frame = s.last_frame;
+      s.last = z;
+      s.last_frame = f;
     }
-    if (started && tracked > 0 && 2 * taken < static_cast<int>(subject.markers.size()) &&
-        f - last_start >= kRestartEvery) {
-      // Lost (fewer than half the markers found): start again from the next
-      // frame (at most every kRestartEvery frames: a start tries every hypothesis).
-      started = false;
+    if (second_diff.size() >= 5) {
+      std::nth_element(second_diff.begin(), second_diff.begin() + second_diff.size() / 2, second_diff.end());
+      // |a|^2 of a = z_t - 2 z_t-1 + z_t-2 is 6 sigma^2 chi^2_3; its median is 2.366 x 6 sigma^2.
+      const double frame_var = second_diff[second_diff.size() / 2] / (2.366 * 6.0);
+      noise_var = noise_samples == 0 ? frame_var : noise_var + 0.05 * (frame_var - noise_var);
+      ++noise_samples;
     }
     out.poses[f] = q;
-    out.rms_mm[f] = result.rms_mm;
     prev2 = prev;
     prev = q;
     ++tracked;
+    lost_run = 3 * found < num_markers ? lost_run + 1 : 0;
+    if (lost_run >= kLostFrames) started = false;
   }
+  out.noise_mm = 1000.0 * std::sqrt(noise_var);
   return out;
 }
 
@@ -210,6 +649,66 @@ LabelScore ScoreLabels(const std::vector<std::vector<int>>& estimated, const std
     }
   }
   return s;
+}
+
+bool PointPerturbation::IsValid(std::string* error) const {
+  auto fail = [&](const char* m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(detection_rate >= 0.0 && detection_rate <= 1.0)) return fail("--detection-rate must be in [0, 1]");
+  if (!(false_positives_pct >= 0.0 && false_positives_pct <= 1000.0)) return fail("--false-positives must be in [0, 1000]");
+  if (!(noise_mm >= 0.0 && noise_mm <= 1000.0)) return fail("--noise-mm must be in [0, 1000]");
+  return true;
+}
+
+void PerturbPoints(const PointPerturbation& options, int num_markers, std::vector<std::vector<Eigen::Vector3d>>* points,
+                   std::vector<std::vector<int>>* truth, std::vector<std::vector<int>>* source) {
+  std::string error;
+  if (!options.IsValid(&error)) throw UsageError(error);
+  SWARMCAP_CHECK(points->size() == truth->size());
+  const double fp_mean = options.false_positives_pct / 100.0 * num_markers;
+  const double sigma = options.noise_mm / 1000.0;
+  if (source) source->resize(points->size());
+  for (size_t f = 0; f < points->size(); ++f) {
+    std::vector<Eigen::Vector3d>& pts = (*points)[f];
+    std::vector<int>& lab = (*truth)[f];
+    SWARMCAP_CHECK(pts.size() == lab.size());
+    Rng rng(DeriveSeed(options.seed, {static_cast<uint64_t>(f)}));
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (size_t p = 0; p < pts.size(); ++p) {
+      if (lab[p] >= 0) lo = lo.cwiseMin(pts[p]), hi = hi.cwiseMax(pts[p]);
+    }
+    std::vector<std::pair<Eigen::Vector3d, std::pair<int, int>>> kept;  // point, (label, source)
+    for (size_t p = 0; p < pts.size(); ++p) {
+      if (lab[p] >= 0 && !rng.Bernoulli(options.detection_rate)) continue;
+      kept.push_back({pts[p], {lab[p], static_cast<int>(p)}});
+    }
+    if (lo.allFinite()) {
+      lo.array() -= 0.1;
+      hi.array() += 0.1;
+      const int n_fp = fp_mean > 0 ? rng.Poisson(fp_mean) : 0;
+      for (int i = 0; i < n_fp; ++i) {
+        const Eigen::Vector3d g(rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y()), rng.Uniform(lo.z(), hi.z()));
+        kept.push_back({g, {-1, -1}});
+      }
+    }
+    if (sigma > 0) {
+      for (auto& k : kept) k.first += sigma * Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal());
+    }
+    for (size_t i = kept.size(); i > 1; --i) {  // Fisher-Yates
+      const size_t j = static_cast<size_t>(rng.Uniform() * static_cast<double>(i)) % i;
+      std::swap(kept[i - 1], kept[j]);
+    }
+    pts.clear();
+    lab.clear();
+    if (source) (*source)[f].clear();
+    for (const auto& k : kept) {
+      pts.push_back(k.first);
+      lab.push_back(k.second.first);
+      if (source) (*source)[f].push_back(k.second.second);
+    }
+  }
 }
 
 }  // namespace swarmcap

@@ -2,16 +2,38 @@
 // 3-D point input): in every frame, which recorded point is which of the
 // subject's markers, and which points are ghosts.
 //
-// The subject is tracked through the frames: the first frame is found by
-// trying the subject standing at the points' centroid, turned to
-// `yaw_hypotheses` headings, each refined by iterated closest points (ICP);
-// every next frame starts from the last pose moved on at constant velocity.
-// In each ICP round every model marker takes its nearest free point within
-// the gate (the closest pairs first, a point at most once), then the pose is
-// fitted to those pairs (FitSubjectPose, robust). The final pairs are the
-// labels; a point no marker takes is a ghost.
+// Start (first frame, and after the track is lost): the subject standing at
+// the points' centre, turned to `yaw_hypotheses` headings, each refined by
+// iterated closest points (ICP: assignment, then a pose fit); the cheapest
+// hypothesis wins.
+//
+// Tracking, every next frame:
+//  1. Each marker's position is predicted twice: from its own trajectory
+//     (constant velocity from its last two labelled positions; with one, its
+//     last position moved by the model's predicted motion) and from the body
+//     model (the pose at constant velocity from the last two fitted poses,
+//     plus the marker's smoothed residual from the model: soft tissue, a
+//     trunk that bends where the model has no spine). The two predictions are
+//     fused by the inverse of each one's running squared innovation (per
+//     marker), and the gate is 3.5 x the fused innovation's RMS, at least
+//     `min_gate_m` and the noise floor, at most `gate_m`.
+//  2. One globally optimal one-to-one assignment (Hungarian) of markers to
+//     points on squared distance, every marker with a 'none' at its gate's
+//     cost, every point free to stay a ghost.
+//  3. The pose is fitted to the assigned points (Gauss-Newton, Huber, held to
+//     the prediction); a marker whose point lies beyond its gate from the
+//     refitted model (the segment's other markers disagree: a ghost breaking
+//     the segment's rigidity) loses it, and the pose is refitted.
+//  4. The markers left without a point (gaps, re-acquisition after a gap)
+//     are assigned again among the free points from the refitted pose.
+//  5. Residuals, innovations and the noise estimate (robust, from the
+//     second differences of the labelled trajectories) are updated.
+// Lost (fewer than a third of the markers labelled for 10 frames): start
+// again.
 #pragma once
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,10 +43,11 @@
 namespace swarmcap {
 
 struct PointLabelOptions {
-  double gate_m = 0.04;     // a marker takes no point farther than this
-  int icp_rounds = 4;       // per frame
-  int yaw_hypotheses = 12;  // first frame
-  double prior_rad = 0.1;   // each frame's pose held to its prediction with this sd (0: not)
+  double gate_m = 0.08;       // largest gate: a marker takes no point farther than this from its prediction
+  double min_gate_m = 0.012;  // smallest gate (clean data: the predictions are within a few mm)
+  int icp_rounds = 6;         // per start hypothesis
+  int yaw_hypotheses = 12;    // start
+  double prior_rad = 0.1;     // each frame's pose held to its prediction with this sd (0: not)
   bool IsValid(std::string* error) const;
 };
 
@@ -33,6 +56,9 @@ struct PointLabelling {
   std::vector<std::vector<int>> labels;
   std::vector<Eigen::VectorXd> poses;  // the pose of every frame
   std::vector<double> rms_mm;          // fit residual of the taken points, per frame (NaN: none)
+  std::vector<char> started;           // 1: the frame was a (re)start
+  double noise_mm = 0.0;               // the final noise estimate (per axis)
+  int starts = 0;
 };
 
 // points[f]: the frame's points (world, model axes, metres), any order.
@@ -40,8 +66,10 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
                            const PointLabelOptions& options = {});
 
 // Labelling precision, recall and F1 over points against the true labels
-// (same layout; -1 = a ghost): a point given the wrong marker counts as a
-// false positive and, if it had a label, a false negative too.
+// (same layout; -1 = a ghost): precision = correct labels / labels given,
+// recall = correct labels / truly labelled points; a point given the wrong
+// marker counts as a false positive and, if it had a label, a false
+// negative too.
 struct LabelScore {
   long true_positives = 0, false_positives = 0, false_negatives = 0;
   double precision() const;
@@ -49,5 +77,31 @@ struct LabelScore {
   double f1() const;
 };
 LabelScore ScoreLabels(const std::vector<std::vector<int>>& estimated, const std::vector<std::vector<int>>& truth);
+
+// The paper's degradations applied to 3-D points, for measuring a labeller:
+// each truly labelled point kept with probability `detection_rate`,
+// Poisson(false_positives_pct / 100 x num_markers) ghost points per frame
+// uniformly in the frame's box of the labelled points grown by 0.1 m, and
+// every kept point moved by an isotropic Gaussian of `noise_mm` per axis.
+// Each frame draws from its own stream (seed, frame); the points are
+// shuffled. Ghosts already present stay (and get the noise).
+struct PointPerturbation {
+  double detection_rate = 1.0;
+  double false_positives_pct = 0.0;
+  double noise_mm = 0.0;
+  uint64_t seed = 1;
+  bool IsValid(std::string* error) const;
+  bool active() const { return detection_rate < 1.0 || false_positives_pct > 0.0 || noise_mm > 0.0; }
+};
+// points and truth (-1 = ghost) of every frame, changed in place; *source
+// (when given, same layout) follows each point: the index of the input
+// point it came from, -1 for an added ghost.
+void PerturbPoints(const PointPerturbation& options, int num_markers, std::vector<std::vector<Eigen::Vector3d>>* points,
+                   std::vector<std::vector<int>>* truth, std::vector<std::vector<int>>* source = nullptr);
+
+// Minimum-cost assignment of each row to a distinct column (rows <= cols),
+// cost[r * cols + c]. Returns the column of every row. (Hungarian method
+// with potentials, O(rows^2 cols).)
+std::vector<int> AssignMinCost(const std::vector<double>& cost, int rows, int cols);
 
 }  // namespace swarmcap

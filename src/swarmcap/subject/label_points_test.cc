@@ -61,7 +61,7 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
     }
     for (size_t m = 0; m < ok.size(); ++m) std::fprintf(stderr, "%s %d/%d wrong %d\n", subject.markers[m].label.c_str(), ok[m], seen[m], wrong[m]);
   }
-  EXPECT_GT(score.f1(), 0.98) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
+  EXPECT_GT(score.f1(), 0.999) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
 }
 
 TEST(LabelPointsTest, ScoreCountsWrongLabelsBothWays) {
