@@ -19,6 +19,8 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   swarmcap_add_cli_test(c3d_cli_test LIBS swarmcap::swarmcap)
   # swarmcap subject: calibration from a C3D, VSK import, errors and the output rule.
   swarmcap_add_cli_test(subject_cli_test LIBS swarmcap::swarmcap)
+  # swarmcap label: 3-D point labelling of a C3D or points.csv, outputs, errors and the output rule.
+  swarmcap_add_cli_test(label_cli_test LIBS swarmcap::swarmcap)
   # Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
   swarmcap_add_cli_test(bvh_export_test LIBS swarmcap_synth swarmcap_io)
   # Workflows: track --frames, the pose parameters' names, info's format names, batch.

@@ -315,6 +315,8 @@ void AddLabelCommand(CLI::App& app) {
     j["noise_estimate_mm"] = result.noise_mm;
     j["mean_fit_rms_mm"] = rms_n ? rms_sum / rms_n : 0.0;
     j["ms_per_frame"] = n ? ms / n : 0.0;
+    j["start_s"] = result.start_seconds;
+    j["tracking_ms_per_frame"] = n ? (ms - 1000.0 * result.start_seconds) / n : 0.0;
     if (in.has_truth) {
       j["score"] = {{"against", in.truth_from},
                     {"precision", score.precision()},
@@ -328,9 +330,10 @@ void AddLabelCommand(CLI::App& app) {
     WriteFileAtomically(out.Path("summary.json"), j.dump(2) + "\n");
     out.Commit();
     if (!a->quiet) {
-      std::printf("labelled %d frames (%ld points: %ld labelled, %ld left unlabelled) in %.2f ms per frame, %d start%s, "
-                  "mean fit %.1f mm\n",
-                  n, labelled + unlabelled, labelled, unlabelled, n ? ms / n : 0.0, result.starts,
+      std::printf("labelled %d frames (%ld points: %ld labelled, %ld left unlabelled): %.2f ms per frame tracking, "
+                  "%.2f s in %d start%s, mean fit %.1f mm\n",
+                  n, labelled + unlabelled, labelled, unlabelled,
+                  n ? (ms - 1000.0 * result.start_seconds) / n : 0.0, result.start_seconds, result.starts,
                   result.starts == 1 ? "" : "s", rms_n ? rms_sum / rms_n : 0.0);
       if (in.has_truth) {
         std::printf("against %s: precision %.4f recall %.4f F1 %.4f\n", in.truth_from.c_str(), score.precision(),

@@ -1,16 +1,18 @@
 #include "swarmcap/subject/label_points.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <utility>
-#include <cstdio>
-#include <cstdlib>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/geometry/rigid.h"
+#include "swarmcap/geometry/rotation.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 
@@ -41,7 +43,7 @@ class SubjectKinematics {
     // The knees as hinges: of each knee's three Euler factors, the one
     // whose axis at rest is closest to the body's left-right axis (flexion)
     // is free; the other two (ab/adduction, twist) are held to rest with
-    // sd kKneeSd. Without it the 3-DOF knee leaves the thigh's twist free,
+    // sd kKneeSd (the ankles too lost 8 % F1 on the squat's deep flexion). Without it the 3-DOF knee leaves the thigh's twist free,
     // and a thigh marker can swap for a ghost riding the thigh (the walk's
     // extra points sit 6 cm from the markers, rigid with their segments).
     constexpr double kKneeSd = 0.3;  // rad
@@ -65,6 +67,10 @@ class SubjectKinematics {
 
   int num_markers() const { return static_cast<int>(joint_.size()); }
   const BodyModel& model() const { return model_; }
+  // The frames of the last Positions() or Fit().
+  const BodyData& data() const { return data_; }
+  // Marker m's offset in its joint's frame.
+  const Eigen::Vector3d& local(int m) const { return local_[m]; }
 
   // Marker positions of pose q (world, metres), one column per marker.
   void Positions(const Eigen::VectorXd& q, Eigen::Matrix3Xd* x) {
@@ -309,8 +315,111 @@ void SearchLimbs(SubjectKinematics& kin, const std::vector<int>& joint_of_marker
       if (static_cast<int>(next.size()) > kBeam) next.resize(kBeam);
       beam = std::move(next);
     }
-    if (std::getenv("LABEL_DEBUG")) std::fprintf(stderr, "limb %d: cost %.6f -> %.6f\n", root, start->cost, beam.front().cost);
     *start = beam.front();
+  }
+}
+
+// The limbs again, by their rigid segments (the clusters a mocap system
+// labels by): joint by joint from the trunk out, each segment's rotation is
+// found from the points themselves. Its joint's origin is known from the
+// segment above; a point is a candidate for a marker when its distance from
+// that origin matches the marker's (within kReach); a pair of candidates for
+// the segment's two farthest-apart markers whose distance matches theirs
+// gives the rotation (Kabsch on origin and the two); one marker: the
+// smallest rotation taking it onto the candidate. A beam of the candidates
+// whose limb markers so far lie best on the points goes on to the next
+// joint; the survivors are refined by ICP and the cheapest full cost wins.
+void SearchLimbsRigid(SubjectKinematics& kin, const std::vector<int>& joint_of_marker,
+                      const std::vector<Eigen::Vector3d>& pts, StartResult* start) {
+  constexpr double kReach = 0.035, kPairTol = 0.025, kScoreGate = 0.05;
+  constexpr int kBeam = 12;
+  const std::vector<double> refine_gates = {0.08, 0.05, 0.03};
+  const BodyModel& model = kin.model();
+  Eigen::Matrix3Xd x;
+  for (int root : {kLShoulderJoint, kRShoulderJoint, kLHipJoint, kRHipJoint, kNeckJoint}) {
+    std::vector<int> chain, limb_markers;
+    for (int j = 1; j < kNumModelJoints; ++j) {
+      int a = j;
+      while (a > 0 && a != root) a = model.parent(a);
+      if (a == root) chain.push_back(j);
+    }
+    std::vector<Eigen::VectorXd> beam = {start->q};
+    for (int j : chain) {
+      std::vector<int> markers;
+      for (size_t m = 0; m < joint_of_marker.size(); ++m) {
+        if (joint_of_marker[m] == j) markers.push_back(static_cast<int>(m));
+      }
+      limb_markers.insert(limb_markers.end(), markers.begin(), markers.end());
+      if (markers.empty()) continue;
+      // The two markers farthest apart (or the one).
+      int a = markers[0], b = -1;
+      double far = -1;
+      for (int m1 : markers) {
+        for (int m2 : markers) {
+          const double d = (kin.local(m1) - kin.local(m2)).norm();
+          if (m1 < m2 && d > far) far = d, a = m1, b = m2;
+        }
+      }
+      std::vector<std::pair<double, Eigen::VectorXd>> scored;
+      for (const Eigen::VectorXd& qb : beam) {
+        kin.Positions(qb, &x);
+        const BodyData& d = kin.data();
+        const Eigen::Vector3d origin = d.joint_origin[j];
+        const Eigen::Matrix3d frame = d.joint_rotation[model.parent(j)] * model.euler_pre(j);
+        const Eigen::Matrix3d current = d.joint_rotation[j];
+        auto near = [&](int m) {
+          std::vector<int> c;
+          const double r = kin.local(m).norm();
+          for (int p = 0; p < static_cast<int>(pts.size()); ++p) {
+            if (std::abs((pts[p] - origin).norm() - r) < kReach) c.push_back(p);
+          }
+          return c;
+        };
+        std::vector<Eigen::Matrix3d> rotations;
+        const std::vector<int> ca = near(a);
+        if (b < 0) {
+          for (int p : ca) {
+            const Eigen::Vector3d from = current * kin.local(a), to = pts[p] - origin;
+            rotations.push_back(Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * current);
+          }
+        } else {
+          const std::vector<int> cb = near(b);
+          const double sep = (kin.local(a) - kin.local(b)).norm();
+          for (int p1 : ca) {
+            for (int p2 : cb) {
+              if (p1 == p2 || std::abs((pts[p1] - pts[p2]).norm() - sep) > kPairTol) continue;
+              Eigen::Matrix3Xd src(3, 3), dst(3, 3);
+              src << Eigen::Vector3d::Zero(), kin.local(a), kin.local(b);
+              dst << Eigen::Vector3d::Zero(), pts[p1] - origin, pts[p2] - origin;
+              Eigen::Matrix3d r;
+              Eigen::Vector3d t;
+              RigidAlign(src, dst, &r, &t);
+              rotations.push_back(r);
+            }
+          }
+        }
+        for (const Eigen::Matrix3d& r : rotations) {
+          Eigen::VectorXd qc = qb;
+          const Eigen::Matrix3d euler = frame.transpose() * r;
+          MatrixToEuler(euler, model.axis_order(j).data(), qc.data() + FirstParam(j));
+          kin.Positions(qc, &x);
+          scored.emplace_back(Chamfer(x, limb_markers, pts, kScoreGate), std::move(qc));
+        }
+        kin.Positions(qb, &x);
+        scored.emplace_back(Chamfer(x, limb_markers, pts, kScoreGate), qb);  // as it was
+      }
+      std::sort(scored.begin(), scored.end(), [](const auto& l, const auto& r) { return l.first < r.first; });
+      beam.clear();
+      for (size_t k = 0; k < scored.size() && static_cast<int>(beam.size()) < kBeam; ++k) {
+        beam.push_back(std::move(scored[k].second));
+      }
+    }
+    StartResult best = *start;
+    for (const Eigen::VectorXd& qb : beam) {
+      StartResult r = Icp(kin, pts, refine_gates, 0.05, qb);
+      if (r.cost < best.cost) best = std::move(r);
+    }
+    *start = std::move(best);
   }
 }
 
@@ -318,7 +427,8 @@ void SearchLimbs(SubjectKinematics& kin, const std::vector<int>& joint_of_marker
 // a few heights, each refined by ICP; the cheapest, its limbs searched
 // again (SearchLimbs) and refined.
 StartResult Start(SubjectKinematics& kin, const std::vector<int>& joint_of_marker,
-                  const std::vector<Eigen::Vector3d>& pts, const PointLabelOptions& options) {
+                  const std::vector<Eigen::Vector3d>& pts, const PointLabelOptions& options, double* seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
   // The body's centre: the per-axis median (ghost points far from the body
   // do not move it), then the mean of the points within 1 m of it.
   Eigen::Vector3d median;
@@ -350,7 +460,9 @@ StartResult Start(SubjectKinematics& kin, const std::vector<int>& joint_of_marke
       if (r.cost < best.cost) best = std::move(r);
     }
   }
+  SearchLimbsRigid(kin, joint_of_marker, pts, &best);
   SearchLimbs(kin, joint_of_marker, pts, &best);
+  *seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return best;
 }
 
@@ -421,6 +533,7 @@ bool PointLabelOptions::IsValid(std::string* error) const {
   if (!(min_gate_m > 0 && min_gate_m <= gate_m)) return fail("the smallest gate must be in (0, gate] m");
   if (icp_rounds < 1 || icp_rounds > 6) return fail("ICP rounds must be in 1..6");
   if (yaw_hypotheses < 1 || yaw_hypotheses > 360) return fail("yaw hypotheses must be in 1..360");
+  if (start_candidates < 1 || start_candidates > 240) return fail("start candidates must be in 1..240");
   if (!(prior_rad >= 0 && prior_rad <= 10)) return fail("the pose prior must be in [0, 10] rad");
   return true;
 }
@@ -442,7 +555,7 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
   out.started.assign(num_frames, 0);
 
   // Constants (measured on the shared real trials, docs in the header):
-  constexpr double kGateSigmas = 3.5;     // gate = this x the innovation's RMS
+  constexpr double kGateSigmas = 3.5;     // gate = this x the innovation's RMS (2.5 lost 9 % recall at 10 mm noise)
   constexpr double kEma = 0.1;            // running innovations
   constexpr double kDriftM = 0.002;       // residual (soft tissue, model) drift per frame, sd
   constexpr double kGapGrowthM = 0.003;   // a hidden marker's model prediction loosens by this per frame
@@ -466,155 +579,255 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
       s.var_fused = 0.01 * 0.01;
     }
   };
-  double noise_var = 0.002 * 0.002;  // per axis (m^2): the second differences' robust estimate
   int noise_samples = 0;
 
-  Eigen::VectorXd q = kin.model().RestPose(), prev = q, prev2 = q;
-  bool started = false;
-  int tracked = 0, last_start = -kRestartEvery, lost_run = 0;
-  Eigen::Matrix3Xd x_pred, x_prev, x_fit, predicted(3, num_markers), pred_traj(3, num_markers);
-  std::vector<double> gate(num_markers), second_diff;
-  std::vector<char> has_traj(num_markers);
-  std::vector<int> all(num_markers);
-  for (int m = 0; m < num_markers; ++m) all[m] = m;
-
-  for (int f = 0; f < num_frames; ++f) {
-    const std::vector<Eigen::Vector3d>& pts = points[f];
-    out.labels[f].assign(pts.size(), -1);
-    std::vector<int> pom(num_markers, -1);
-    std::vector<char> taken(pts.size(), 0);
-    const double noise_floor = std::max(options.min_gate_m, kGateSigmas * std::sqrt(3.0 * noise_var));
-    const double max_gate = std::max(options.gate_m, noise_floor);
-    if (!started) {
-      if (pts.size() < 3 || f - last_start < kRestartEvery) {
-        out.poses[f] = q;
-        continue;
-      }
-      StartResult s = Start(kin, joint_of_marker, pts, options);
-      q = s.q;
-      pom = s.point_of_marker;
-      reset_state();
-      started = true;
-      tracked = 0;
-      last_start = f;
-      lost_run = 0;
-      ++out.starts;
-      out.started[f] = 1;
-      prev = prev2 = q;
-      out.rms_mm[f] = kin.Fit(Targets(pom, pts, nullptr), q, 0.0, kHuberM, 10, &q);
-      kin.Positions(q, &x_fit);
-      x_pred = x_fit;
-    } else {
-      // 1. Predictions.
-      const Eigen::VectorXd q_pred = tracked >= 2 ? Eigen::VectorXd(2.0 * prev - prev2) : prev;
-      kin.Positions(q_pred, &x_pred);
-      kin.Positions(prev, &x_prev);
+  // Pairs of markers on one segment and their distance: a running mean of
+  // the labelled distance from the first frame both are labelled (skin
+  // slides, and a trunk that bends where the model has no spine moves its
+  // markers slowly).
+  struct Pair {
+    int a, b;
+    double mean_m;
+    bool seen;
+  };
+  std::vector<Pair> pairs;
+  std::vector<std::vector<int>> pairs_of(num_markers);
+  for (int a = 0; a < num_markers; ++a) {
+    for (int b = a + 1; b < num_markers; ++b) {
+      // The root segment is the whole trunk here (no spine): not rigid.
+      if (joint_of_marker[a] != joint_of_marker[b] || joint_of_marker[a] == kRootJoint) continue;
+      const double d = (kin.local(a) - kin.local(b)).norm();
+      pairs_of[a].push_back(static_cast<int>(pairs.size()));
+      pairs_of[b].push_back(static_cast<int>(pairs.size()));
+      pairs.push_back({a, b, d, false});
+    }
+  }
+  constexpr double kRigidTolM = 0.01;  // + the noise: a pair's distance may change this much
+  double noise_var = 0.002 * 0.002;  // per axis (m^2): the second differences' robust estimate
+  // Drops, one at a time, the labelled marker that breaks the most of its
+  // segment's distances (ties: the larger break), until none is broken.
+  auto drop_rigid_breakers = [&](const std::vector<Eigen::Vector3d>& pts, std::vector<int>* pom,
+                                 std::vector<char>* taken) {
+    const double tol = kRigidTolM + kGateSigmas * std::sqrt(2.0 * noise_var);
+    for (;;) {
+      int worst = -1, worst_count = 0;
+      double worst_break = 0;
       for (int m = 0; m < num_markers; ++m) {
-        MarkerState& s = st[m];
-        const Eigen::Vector3d model = x_pred.col(m) + s.bias;
-        const double gap = std::max(0, f - s.last_frame - 1);
-        const double var_model = s.var_model + gap * kGapGrowthM * kGapGrowthM;
-        has_traj[m] = s.last_frame == f - 1;
-        double var = var_model;
-        predicted.col(m) = model;
-        if (has_traj[m]) {
-          pred_traj.col(m) = s.last2_frame == f - 2 ? Eigen::Vector3d(2.0 * s.last - s.last2)
-                                                     : Eigen::Vector3d(s.last + x_pred.col(m) - x_prev.col(m));
-          const double wt = 1.0 / s.var_traj, wm = 1.0 / var_model;
-          predicted.col(m) = (wt * pred_traj.col(m) + wm * model) / (wt + wm);
-          var = s.var_fused;
+        if ((*pom)[m] < 0) continue;
+        int count = 0;
+        double most = 0;
+        for (int k : pairs_of[m]) {
+          const Pair& pr = pairs[k];
+          const int other = pr.a == m ? pr.b : pr.a;
+          if ((*pom)[other] < 0 || !pr.seen) continue;
+          const double d = (pts[(*pom)[m]] - pts[(*pom)[other]]).norm();
+          const double brk = std::abs(d - pr.mean_m);
+          if (brk > tol) ++count, most = std::max(most, brk);
         }
-        gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
+        if (count > worst_count || (count == worst_count && count > 0 && most > worst_break)) {
+          worst = m, worst_count = count, worst_break = most;
+        }
       }
-      // 2. Assignment.
-      AssignGated(all, predicted, gate, pts, &pom, &taken);
-      // 3. Fit; a point far from the refitted model is let go.
-      q = q_pred;
-      for (int round = 0; round < 2; ++round) {
-        std::vector<Eigen::Vector3d> bias(num_markers);
-        for (int m = 0; m < num_markers; ++m) bias[m] = st[m].bias;
-        out.rms_mm[f] = kin.Fit(Targets(pom, pts, &bias), q_pred, prior_w, kHuberM, 8, &q);
+      if (worst < 0) return;
+      (*taken)[(*pom)[worst]] = 0;
+      (*pom)[worst] = -1;
+    }
+  };
+  auto update_pairs = [&](const std::vector<Eigen::Vector3d>& pts, const std::vector<int>& pom) {
+    for (Pair& pr : pairs) {
+      if (pom[pr.a] < 0 || pom[pr.b] < 0) continue;
+      const double d = (pts[pom[pr.a]] - pts[pom[pr.b]]).norm();
+      pr.mean_m = pr.seen ? pr.mean_m + 0.05 * (d - pr.mean_m) : d;
+      pr.seen = true;
+    }
+  };
+
+  // One run of the tracker over the frames in `order` (forward, or
+  // backward from the start frame), from `first` on order[0] when given.
+  auto run = [&](const std::vector<int>& order, const StartResult* first) {
+  Eigen::VectorXd q = kin.model().RestPose(), prev = q, prev2 = q, vel = Eigen::VectorXd::Zero(q.size());
+    bool started = false;
+    int tracked = 0, last_start = -kRestartEvery, lost_run = 0;
+    Eigen::Matrix3Xd x_pred, x_prev, x_fit, predicted(3, num_markers), pred_traj(3, num_markers);
+    std::vector<double> gate(num_markers), second_diff;
+    std::vector<char> has_traj(num_markers);
+    std::vector<int> all(num_markers);
+    for (int m = 0; m < num_markers; ++m) all[m] = m;
+  
+  for (int i = 0; i < static_cast<int>(order.size()); ++i) {
+      const int f = order[i];
+      const std::vector<Eigen::Vector3d>& pts = points[f];
+      out.labels[f].assign(pts.size(), -1);
+      std::vector<int> pom(num_markers, -1);
+      std::vector<char> taken(pts.size(), 0);
+      const double noise_floor = std::max(options.min_gate_m, kGateSigmas * std::sqrt(3.0 * noise_var));
+      const double max_gate = std::max(options.gate_m, noise_floor);
+      if (!started) {
+        if (pts.size() < 3 || i - last_start < kRestartEvery) {
+          out.poses[f] = q;
+          continue;
+        }
+        StartResult s = i == 0 && first ? *first : Start(kin, joint_of_marker, pts, options, &out.start_seconds);
+        q = s.q;
+        pom = s.point_of_marker;
+        reset_state();
+        started = true;
+        tracked = 0;
+        last_start = i;
+        lost_run = 0;
+        ++out.starts;
+        out.started[f] = 1;
+        prev = prev2 = q;
+        out.rms_mm[f] = kin.Fit(Targets(pom, pts, nullptr), q, 0.0, kHuberM, 10, &q);
         kin.Positions(q, &x_fit);
-        bool dropped = false;
+        x_pred = x_fit;
+      } else {
+        // 1. Predictions.
+        const Eigen::VectorXd q_pred = tracked >= 2 ? Eigen::VectorXd(prev + vel) : prev;
+        kin.Positions(q_pred, &x_pred);
+        kin.Positions(prev, &x_prev);
         for (int m = 0; m < num_markers; ++m) {
-          if (pom[m] < 0) continue;
-          if ((x_fit.col(m) + st[m].bias - pts[pom[m]]).norm() > gate[m]) {
-            taken[pom[m]] = 0;
-            pom[m] = -1;
-            dropped = true;
+          MarkerState& s = st[m];
+          const Eigen::Vector3d model = x_pred.col(m) + s.bias;
+          const double gap = std::max(0, i - s.last_frame - 1);
+          const double var_model = s.var_model + gap * kGapGrowthM * kGapGrowthM;
+          has_traj[m] = s.last_frame == i - 1;
+          double var = var_model;
+          predicted.col(m) = model;
+          if (has_traj[m]) {
+            pred_traj.col(m) = s.last2_frame == i - 2 ? Eigen::Vector3d(2.0 * s.last - s.last2)
+                                                       : Eigen::Vector3d(s.last + x_pred.col(m) - x_prev.col(m));
+            const double wt = 1.0 / s.var_traj, wm = 1.0 / var_model;
+            predicted.col(m) = (wt * pred_traj.col(m) + wm * model) / (wt + wm);
+            var = s.var_fused;
+          }
+          gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
+        }
+        // 2. Assignment.
+        AssignGated(all, predicted, gate, pts, &pom, &taken);
+        // Rigid segments: a point that breaks its segment's distances is let go.
+        drop_rigid_breakers(pts, &pom, &taken);
+        // 3. Fit; a point far from the refitted model is let go.
+        q = q_pred;
+        for (int round = 0; round < 2; ++round) {
+          std::vector<Eigen::Vector3d> bias(num_markers);
+          for (int m = 0; m < num_markers; ++m) bias[m] = st[m].bias;
+          out.rms_mm[f] = kin.Fit(Targets(pom, pts, &bias), q_pred, prior_w, kHuberM, 8, &q);
+          kin.Positions(q, &x_fit);
+          bool dropped = false;
+          for (int m = 0; m < num_markers; ++m) {
+            if (pom[m] < 0) continue;
+            if ((x_fit.col(m) + st[m].bias - pts[pom[m]]).norm() > gate[m]) {
+              taken[pom[m]] = 0;
+              pom[m] = -1;
+              dropped = true;
+            }
+          }
+          if (!dropped) break;
+        }
+        // 4. The markers without a point, from the refitted pose.
+        std::vector<int> rest;
+        for (int m = 0; m < num_markers; ++m) {
+          if (pom[m] >= 0) continue;
+          const MarkerState& s = st[m];
+          const double gap = std::max(0, i - s.last_frame - 1);
+          const double var = s.var_model + gap * kGapGrowthM * kGapGrowthM;
+          predicted.col(m) = x_fit.col(m) + s.bias;
+          gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
+          rest.push_back(m);
+        }
+        const std::vector<int> before = pom;
+        AssignGated(rest, predicted, gate, pts, &pom, &taken);
+        drop_rigid_breakers(pts, &pom, &taken);
+        if (pom != before) {
+          std::vector<Eigen::Vector3d> bias(num_markers);
+          for (int m = 0; m < num_markers; ++m) bias[m] = st[m].bias;
+          out.rms_mm[f] = kin.Fit(Targets(pom, pts, &bias), q_pred, prior_w, kHuberM, 4, &q);
+          kin.Positions(q, &x_fit);
+        }
+      }
+  
+      // 5. Updates.
+      update_pairs(pts, pom);
+      const double beta = std::clamp(kDriftM * kDriftM / (kDriftM * kDriftM + noise_var), 0.05, 0.8);
+      second_diff.clear();
+      int found = 0;
+      for (int m = 0; m < num_markers; ++m) {
+        if (pom[m] < 0) continue;
+        ++found;
+        MarkerState& s = st[m];
+        const Eigen::Vector3d& z = pts[pom[m]];
+        out.labels[f][pom[m]] = m;
+        if (tracked > 0) {
+          const Eigen::Vector3d model = x_pred.col(m) + s.bias;
+          s.var_model += kEma * ((z - model).squaredNorm() - s.var_model);
+          if (has_traj[m]) {
+            s.var_traj += kEma * ((z - pred_traj.col(m)).squaredNorm() - s.var_traj);
+            const double wt = 1.0 / s.var_traj, wm = 1.0 / s.var_model;
+            const Eigen::Vector3d fused = (wt * pred_traj.col(m) + wm * model) / (wt + wm);
+            s.var_fused += kEma * ((z - fused).squaredNorm() - s.var_fused);
           }
         }
-        if (!dropped) break;
-      }
-      // 4. The markers without a point, from the refitted pose.
-      std::vector<int> rest;
-      for (int m = 0; m < num_markers; ++m) {
-        if (pom[m] >= 0) continue;
-        const MarkerState& s = st[m];
-        const double gap = std::max(0, f - s.last_frame - 1);
-        const double var = s.var_model + gap * kGapGrowthM * kGapGrowthM;
-        predicted.col(m) = x_fit.col(m) + s.bias;
-        gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
-        rest.push_back(m);
-      }
-      const std::vector<int> before = pom;
-      AssignGated(rest, predicted, gate, pts, &pom, &taken);
-      if (pom != before) {
-        std::vector<Eigen::Vector3d> bias(num_markers);
-        for (int m = 0; m < num_markers; ++m) bias[m] = st[m].bias;
-        out.rms_mm[f] = kin.Fit(Targets(pom, pts, &bias), q_pred, prior_w, kHuberM, 4, &q);
-        kin.Positions(q, &x_fit);
-      }
-    }
-
-    // 5. Updates.
-    const double beta = std::clamp(kDriftM * kDriftM / (kDriftM * kDriftM + noise_var), 0.05, 0.8);
-    second_diff.clear();
-    int found = 0;
-    for (int m = 0; m < num_markers; ++m) {
-      if (pom[m] < 0) continue;
-      ++found;
-      MarkerState& s = st[m];
-      const Eigen::Vector3d& z = pts[pom[m]];
-      out.labels[f][pom[m]] = m;
-      if (tracked > 0) {
-        const Eigen::Vector3d model = x_pred.col(m) + s.bias;
-        s.var_model += kEma * ((z - model).squaredNorm() - s.var_model);
-        if (has_traj[m]) {
-          s.var_traj += kEma * ((z - pred_traj.col(m)).squaredNorm() - s.var_traj);
-          const double wt = 1.0 / s.var_traj, wm = 1.0 / s.var_model;
-          const Eigen::Vector3d fused = (wt * pred_traj.col(m) + wm * model) / (wt + wm);
-          s.var_fused += kEma * ((z - fused).squaredNorm() - s.var_fused);
+        const Eigen::Vector3d residual = z - x_fit.col(m);
+        s.bias = tracked == 0 ? residual : Eigen::Vector3d(s.bias + beta * (residual - s.bias));
+        // The residual the calibration saw bounds it: a marker is not let
+        // drift onto a ghost beside it (soft tissue and the trunk's bending
+        // are in the calibration's residuals, max_mm).
+        const double n = s.bias.norm();
+        if (n > bias_limit[m]) s.bias *= bias_limit[m] / n;
+        if (s.last_frame == i - 1 && s.last2_frame == i - 2) {
+          second_diff.push_back((z - 2.0 * s.last + s.last2).squaredNorm());
         }
+        s.last2 = s.last;
+        s.last2_frame = s.last_frame;
+        s.last = z;
+        s.last_frame = i;
       }
-      const Eigen::Vector3d residual = z - x_fit.col(m);
-      s.bias = tracked == 0 ? residual : Eigen::Vector3d(s.bias + beta * (residual - s.bias));
-      // The residual the calibration saw bounds it: a marker is not let
-      // drift onto a ghost beside it (soft tissue and the trunk's bending
-      // are in the calibration's residuals, max_mm).
-      const double n = s.bias.norm();
-      if (n > bias_limit[m]) s.bias *= bias_limit[m] / n;
-      if (s.last_frame == f - 1 && s.last2_frame == f - 2) {
-        second_diff.push_back((z - 2.0 * s.last + s.last2).squaredNorm());
+      if (second_diff.size() >= 5) {
+        std::nth_element(second_diff.begin(), second_diff.begin() + second_diff.size() / 2, second_diff.end());
+        // |a|^2 of a = z_t - 2 z_t-1 + z_t-2 is 6 sigma^2 chi^2_3; its median is 2.366 x 6 sigma^2.
+        const double frame_var = second_diff[second_diff.size() / 2] / (2.366 * 6.0);
+        noise_var = noise_samples == 0 ? frame_var : noise_var + 0.05 * (frame_var - noise_var);
+        ++noise_samples;
       }
-      s.last2 = s.last;
-      s.last2_frame = s.last_frame;
-      s.last = z;
-      s.last_frame = f;
+      out.poses[f] = q;
+      // The pose's velocity, smoothed as the noise asks (clean: the last
+      // step; 10 mm noise: a running mean over a few frames).
+      if (tracked >= 1) {
+        const double gamma = std::clamp(kDriftM * kDriftM / (kDriftM * kDriftM + noise_var), 0.3, 1.0);
+        vel = tracked == 1 ? Eigen::VectorXd(q - prev) : Eigen::VectorXd(vel + gamma * (q - prev - vel));
+      }
+      prev2 = prev;
+      prev = q;
+      ++tracked;
+      lost_run = 3 * found < num_markers ? lost_run + 1 : 0;
+      if (lost_run >= kLostFrames) started = false;
     }
-    if (second_diff.size() >= 5) {
-      std::nth_element(second_diff.begin(), second_diff.begin() + second_diff.size() / 2, second_diff.end());
-      // |a|^2 of a = z_t - 2 z_t-1 + z_t-2 is 6 sigma^2 chi^2_3; its median is 2.366 x 6 sigma^2.
-      const double frame_var = second_diff[second_diff.size() / 2] / (2.366 * 6.0);
-      noise_var = noise_samples == 0 ? frame_var : noise_var + 0.05 * (frame_var - noise_var);
-      ++noise_samples;
+  };
+
+  // The start frame: of a few frames spread over the first 2 s (240 frames),
+  // the one whose start fits best; tracked forward to the end and backward
+  // to the first frame.
+  if (num_frames > 0) {
+    const int span = std::min(num_frames, 240);
+    const int step = std::max(1, span / options.start_candidates);
+    StartResult best;
+    int best_frame = -1;
+    for (int f = 0; f < span; f += step) {
+      if (points[f].size() < 3) continue;
+      StartResult r = Start(kin, joint_of_marker, points[f], options, &out.start_seconds);
+      if (r.cost < best.cost) best = std::move(r), best_frame = f;
     }
-    out.poses[f] = q;
-    prev2 = prev;
-    prev = q;
-    ++tracked;
-    lost_run = 3 * found < num_markers ? lost_run + 1 : 0;
-    if (lost_run >= kLostFrames) started = false;
+    if (best_frame < 0) best_frame = 0;
+    std::vector<int> order;
+    for (int f = best_frame; f < num_frames; ++f) order.push_back(f);
+    run(order, best_frame >= 0 && best.q.size() > 0 ? &best : nullptr);
+    if (best_frame > 0) {
+      order.clear();
+      for (int f = best_frame; f >= 0; --f) order.push_back(f);
+      run(order, &best);
+      --out.starts;  // the same start
+    }
   }
   out.noise_mm = 1000.0 * std::sqrt(noise_var);
   return out;

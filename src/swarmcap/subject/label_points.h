@@ -47,6 +47,7 @@ struct PointLabelOptions {
   double min_gate_m = 0.012;  // smallest gate (clean data: the predictions are within a few mm)
   int icp_rounds = 6;         // per start hypothesis
   int yaw_hypotheses = 12;    // start
+  int start_candidates = 8;   // frames of the first 2 s tried as the start (the best fit starts)
   double prior_rad = 0.1;     // each frame's pose held to its prediction with this sd (0: not)
   bool IsValid(std::string* error) const;
 };
@@ -59,6 +60,7 @@ struct PointLabelling {
   std::vector<char> started;           // 1: the frame was a (re)start
   double noise_mm = 0.0;               // the final noise estimate (per axis)
   int starts = 0;
+  double start_seconds = 0.0;          // time spent in starts (the rest is tracking)
 };
 
 // points[f]: the frame's points (world, model axes, metres), any order.

@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <algorithm>
 #include <random>
+#include <string>
 
 #include "swarmcap/util/error.h"
+#include "tests/testing.h"
 
 namespace swarmcap {
 namespace {
@@ -72,6 +74,106 @@ TEST(LabelPointsTest, ScoreCountsWrongLabelsBothWays) {
   EXPECT_NEAR(s.f1(), 1.0 / 3.0, 1e-12);
   EXPECT_THROW(LabelPoints(SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "x"), {}, {-1.0, 4, 12}),
                UsageError);
+}
+
+}  // namespace
+}  // namespace swarmcap
+
+namespace swarmcap {
+namespace {
+
+// The points of a shared recording (labels dropped, unlabelled
+// reconstructions kept as ghosts) in the subject's model axes, and their truth.
+void RecordingPoints(const C3dData& data, const Subject& subject, int num_frames,
+                     std::vector<std::vector<Eigen::Vector3d>>* points, std::vector<std::vector<int>>* truth) {
+  const std::vector<C3dPointKind> kinds = ClassifyPoints(data);
+  for (int f = 0; f < std::min(num_frames, data.num_frames); ++f) {
+    points->emplace_back();
+    truth->emplace_back();
+    for (int p = 0; p < data.num_points; ++p) {
+      if ((kinds[p] != C3dPointKind::kMarker && kinds[p] != C3dPointKind::kUnlabelled) || data.Missing(f, p)) continue;
+      const size_t s = data.Index(f, p);
+      const Eigen::Vector3d x(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2]);
+      points->back().push_back(subject.world_from_lab * (data.MetresPerUnit() * x));
+      truth->back().push_back(kinds[p] == C3dPointKind::kMarker ? subject.FindMarker(data.labels[p]) : -1);
+    }
+  }
+}
+
+// The shared squat (53 markers, real gaps up to 206 frames) and CMU punch
+// (41 markers), subject calibrated from the first 2 s, the first 600
+// frames labelled: clean, and with DR 0.9, FP 20 %, 10 mm noise on top
+// (issue 11's goals: 0.995 and 0.98; the walk, whose 42 extra points ride
+// 6 cm from the markers, rigid with their segments, is not there yet).
+TEST(LabelPointsTest, SharedSquatAndPunch) {
+  const std::string dir = testing::SharedMarkersDir();
+  if (dir.empty()) GTEST_SKIP() << "../shared/data/markers not found (set SWARMCAP_MARKERS_DIR)";
+  for (const char* name : {"nimble_squat.c3d", "cmu_s02_punch_t05.c3d"}) {
+    const C3dData data = ReadC3d(dir + "/" + name);
+    const Subject subject = CalibrateSubject(data, BestBuiltinMarkerSet(data), {});
+    std::vector<std::vector<Eigen::Vector3d>> points;
+    std::vector<std::vector<int>> truth;
+    RecordingPoints(data, subject, 600, &points, &truth);
+    const LabelScore clean = ScoreLabels(LabelPoints(subject, points).labels, truth);
+    EXPECT_GT(clean.f1(), 0.995) << name << ": precision " << clean.precision() << " recall " << clean.recall();
+    PointPerturbation noisy;
+    noisy.detection_rate = 0.9;
+    noisy.false_positives_pct = 20.0;
+    noisy.noise_mm = 10.0;
+    PerturbPoints(noisy, static_cast<int>(subject.markers.size()), &points, &truth);
+    const LabelScore score = ScoreLabels(LabelPoints(subject, points).labels, truth);
+    // The punch reaches 0.998 on its whole take; the squat 0.95 (its hand and
+    // foot markers sit 3-5 cm apart).
+    EXPECT_GT(score.f1(), std::string(name) == "nimble_squat.c3d" ? 0.90 : 0.98)
+        << name << ": precision " << score.precision() << " recall " << score.recall();
+  }
+}
+
+TEST(LabelPointsTest, PerturbationDropsAddsAndMoves) {
+  std::vector<std::vector<Eigen::Vector3d>> points(200), original;
+  std::vector<std::vector<int>> truth(200);
+  for (auto& f : points) {
+    for (int m = 0; m < 20; ++m) f.push_back(Eigen::Vector3d(0.1 * m, 1.0, 0.0));
+  }
+  for (auto& t : truth) {
+    for (int m = 0; m < 20; ++m) t.push_back(m);
+  }
+  original = points;
+  PointPerturbation o;
+  o.detection_rate = 0.9;
+  o.false_positives_pct = 20.0;
+  o.noise_mm = 10.0;
+  std::vector<std::vector<int>> source;
+  PerturbPoints(o, 20, &points, &truth, &source);
+  long kept = 0, ghosts = 0;
+  double sum2 = 0;
+  for (size_t f = 0; f < points.size(); ++f) {
+    for (size_t k = 0; k < points[f].size(); ++k) {
+      if (truth[f][k] < 0) {
+        ++ghosts;
+        EXPECT_EQ(source[f][k], -1);
+        continue;
+      }
+      ++kept;
+      sum2 += (points[f][k] - original[f][source[f][k]]).squaredNorm();
+      EXPECT_EQ(truth[f][k], source[f][k]);
+    }
+  }
+  EXPECT_NEAR(kept / 4000.0, 0.9, 0.02);
+  EXPECT_NEAR(ghosts / 200.0, 4.0, 0.4);  // Poisson(0.2 x 20)
+  EXPECT_NEAR(std::sqrt(sum2 / (3.0 * kept)), 0.010, 0.0005);
+  PointPerturbation bad;
+  bad.detection_rate = 1.5;
+  EXPECT_THROW(PerturbPoints(bad, 20, &points, &truth), UsageError);
+}
+
+TEST(LabelPointsTest, AssignmentIsGloballyOptimal) {
+  // Greedy nearest-first takes (0, 0) at cost 1 and leaves row 1 the 100;
+  // the optimum pairs (0, 1) and (1, 0): 2 + 2.
+  const std::vector<int> col = AssignMinCost({1, 2, 2, 100}, 2, 2);
+  EXPECT_EQ(col, (std::vector<int>{1, 0}));
+  const std::vector<int> rect = AssignMinCost({5, 1, 9, 4, 2, 8}, 2, 3);
+  EXPECT_EQ(rect, (std::vector<int>{1, 0}));  // 1 + 4 beats 5 + 2
 }
 
 }  // namespace

@@ -1,0 +1,157 @@
+// `swarmcap label` run as a user runs it: a C3D's points labelled with a
+// subject calibrated from it, the outputs other tools read, points.csv
+// input, errors and the output rule.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/io/c3d.h"
+#include "swarmcap/subject/point_files.h"
+#include "swarmcap/subject/subject.h"
+#include "tests/cli_testing.h"
+#include "tests/testing.h"
+
+namespace swarmcap {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::FreshTempPath;
+using testing::RunCli;
+
+// A Y-up recording (mm, 100 Hz, frames 101..220) of the built-in subject
+// with Plug-in Gait markers moving every joint, two unlabelled ghosts that
+// wander 20-40 cm from the body, and a gap in LKNE.
+std::string WriteRecording(const std::string& dir) {
+  const Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "builtin");
+  const BodyModel model = SubjectBodyModel(subject);
+  const int n = static_cast<int>(subject.markers.size());
+  C3dData c;
+  c.rate_hz = 100.0;
+  c.units = "mm";
+  c.first_frame = 101;
+  c.num_frames = 120;
+  c.num_points = n + 2;
+  for (const SubjectMarker& m : subject.markers) c.labels.push_back("Kim:" + m.label);
+  c.labels.push_back("*1");
+  c.labels.push_back("*2");
+  c.descriptions.assign(c.num_points, "");
+  c.AllocateSamples();
+  const int lkne = subject.FindMarker("LKNE");
+  for (int f = 0; f < c.num_frames; ++f) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
+    q[1] = 1.0;
+    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.3 * std::sin(0.05 * f * (1 + p % 4) + p);
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, q);
+    for (int m = 0; m < c.num_points; ++m) {
+      const size_t s = c.Index(f, m);
+      if (m == lkne && f >= 50 && f < 70) {
+        c.residual[s] = -1.0f;  // missing
+        continue;
+      }
+      const Eigen::Vector3d v = m < n ? Eigen::Vector3d(1000.0 * x.col(m))
+                                      : Eigen::Vector3d(400.0 * std::cos(0.03 * f + m), 900.0 + 300.0 * (m - n),
+                                                        350.0 * std::sin(0.02 * f + m));
+      for (int i = 0; i < 3; ++i) c.xyz[3 * s + i] = static_cast<float>(v[i]);
+      c.residual[s] = 1.0f;
+      c.camera_mask[s] = 3;
+    }
+  }
+  fs::create_directories(dir);
+  const std::string path = dir + "/trial.c3d";
+  WriteC3d(c, path);
+  return path;
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+long DataRows(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  long n = -1;  // the header
+  while (std::getline(in, line)) n += !line.empty();
+  return n;
+}
+
+TEST(LabelCliTest, LabelsAC3dAndWritesWhatOtherToolsRead) {
+  const std::string dir = FreshTempPath("label_cli_", "c3d");
+  const std::string c3d = WriteRecording(dir);
+  ASSERT_EQ(RunCli("subject --c3d " + c3d + " --frames 101:201 --out " + dir + "/subject --quiet").code, 0);
+  const std::string out = dir + "/labelled";
+  const auto r = RunCli("label --c3d " + c3d + " --subject " + dir + "/subject --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("F1"), std::string::npos) << r.out;
+  const nlohmann::json s = ReadJson(out + "/summary.json");
+  EXPECT_GT(s["score"]["f1"].get<double>(), 0.999) << s.dump(2);
+  // labels.csv: a row for every point of points.csv (the C3D's points as rows).
+  const long rows = DataRows(out + "/points.csv");
+  EXPECT_EQ(rows, 120L * 41 - 20);  // 39 markers + 2 ghosts, the 20-frame gap
+  EXPECT_EQ(DataRows(out + "/labels.csv"), rows);
+  EXPECT_EQ(DataRows(out + "/point_labels.csv"), rows);
+  // markers.c3d: the subject's labels, frames as the input's.
+  const C3dData labelled = ReadC3d(out + "/markers.c3d");
+  EXPECT_EQ(labelled.num_points, 39);
+  EXPECT_EQ(labelled.num_frames, 120);
+  EXPECT_NE(std::find(labelled.labels.begin(), labelled.labels.end(), "LFHD"), labelled.labels.end());
+  EXPECT_NE(DataRows(out + "/markers.csv"), 0);
+  // The written take's points.csv, scored by its point_labels.csv beside it:
+  // the same labelling.
+  const auto again = RunCli("label --points " + out + "/points.csv --subject " + dir + "/subject --out " + dir +
+                            "/from_points --quiet");
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NEAR(ReadJson(dir + "/from_points/summary.json")["score"]["f1"].get<double>(),
+              s["score"]["f1"].get<double>(), 1e-9);
+  // With drop-outs, ghosts and noise added: still labelled.
+  const auto noisy = RunCli("label --c3d " + c3d + " --subject " + dir +
+                            "/subject --detection-rate 0.9 --false-positives 20 --noise-mm 5 --out " + dir +
+                            "/noisy --quiet");
+  ASSERT_EQ(noisy.code, 0) << noisy.out;
+  EXPECT_GT(ReadJson(dir + "/noisy/summary.json")["score"]["f1"].get<double>(), 0.97);
+  // Into a folder of the user's: refused, nothing written.
+  const std::string mine = dir + "/mine";
+  fs::create_directories(mine);
+  std::ofstream(mine + "/notes.txt") << "keep";
+  const auto refused = RunCli("label --c3d " + c3d + " --subject " + dir + "/subject --out " + mine);
+  EXPECT_EQ(refused.code, 2) << refused.out;
+  EXPECT_FALSE(fs::exists(mine + "/labels.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(LabelCliTest, UsageAndInputErrors) {
+  const std::string dir = FreshTempPath("label_cli_", "err");
+  const std::string c3d = WriteRecording(dir);
+  ASSERT_EQ(RunCli("subject --c3d " + c3d + " --out " + dir + "/subject --quiet").code, 0);
+  const std::string subj = " --subject " + dir + "/subject";
+  EXPECT_EQ(RunCli("label" + subj + " --out " + dir + "/o1").code, 2);  // no input
+  EXPECT_EQ(RunCli("label --c3d " + c3d + " --points x.csv" + subj + " --out " + dir + "/o2").code, 2);
+  EXPECT_EQ(RunCli("label --c3d " + c3d + subj + " --noise-mm -1 --out " + dir + "/o3").code, 2);
+  EXPECT_EQ(RunCli("label --c3d " + c3d + subj + " --frames 1:5 --out " + dir + "/o4").code, 2);
+  EXPECT_EQ(RunCli("label --c3d " + c3d + subj + " --up +w --out " + dir + "/o5").code, 2);
+  // A bad points.csv: exit 3 naming the file, line and field; nothing written.
+  std::ofstream(dir + "/points.csv") << "frame,x,y,z\n0,0.1,0.2,0.3\n0,0.1,oops,0.3\n";
+  auto r = RunCli("label --points " + dir + "/points.csv" + subj + " --out " + dir + "/o6");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("points.csv:3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'y'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir + "/o6"));
+  // A point_labels.csv that misses a row: exit 3.
+  std::ofstream(dir + "/points.csv") << "frame,x,y,z\n0,0.1,0.2,0.3\n0,0.1,0.2,0.4\n";
+  std::ofstream(dir + "/point_labels.csv") << "row,marker\n0,LFHD\n";
+  r = RunCli("label --points " + dir + "/points.csv" + subj + " --out " + dir + "/o7");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("point_labels.csv"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir + "/o7"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace swarmcap
