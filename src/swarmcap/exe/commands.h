@@ -29,5 +29,6 @@ void AddViewCommand(CLI::App& app);  // always registered; works only with the v
 void AddSubjectCommand(CLI::App& app);
 void AddBatchCommand(CLI::App& app);  // track over a manifest: local pool, GNU parallel, Slurm
 void AddLiveCommand(CLI::App& app);   // detections in as they arrive, poses out as they are solved
+void AddLabelCommand(CLI::App& app);   // label 3-D points (a C3D, points.csv) with a calibrated subject
 
 }  // namespace swarmcap::exe

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   swarmcap::exe::AddSubjectCommand(app);
   swarmcap::exe::AddBatchCommand(app);
   swarmcap::exe::AddLiveCommand(app);
+  swarmcap::exe::AddLabelCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
