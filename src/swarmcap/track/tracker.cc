@@ -570,8 +570,16 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   Eigen::VectorXd previous = out.init.q;
   Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
   if (!stream) out.frames.reserve(n);
-  // The recovery's reference: (fitness, held) of the last kRecoveryWindow frames.
-  std::deque<std::pair<double, bool>> recent;
+  // The recovery's reference: the last kRecoveryWindow frames. Held frames
+  // count only as the last one; frame 0 never does: its search starts at
+  // the initialisation (with init truth the truth itself, a near-zero cost
+  // that no tracked frame reaches: every frame after it would "recover").
+  struct Recent {
+    double fitness;
+    bool held;
+    bool init;
+  };
+  std::deque<Recent> recent;
   std::string previous_status;
   // Not for the filters: their particle set carries between frames, and
   // extra sweeps would advance it.
@@ -603,11 +611,13 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
         // The reference: the lowest cost of the last kRecoveryWindow frames.
         // (last_good is f - 1 here: the previous frame was not lost.)
         SWARMCAP_CHECK(last_good == f - 1 && !recent.empty());
-        double reference = recent.back().first;
-        for (const auto& [fitness, held] : recent) {
-          if (!held) reference = std::min(reference, fitness);
+        double reference = recent.back().init ? std::numeric_limits<double>::infinity() : recent.back().fitness;
+        for (const Recent& r : recent) {
+          if (!r.held && !r.init) reference = std::min(reference, r.fitness);
         }
-        if (est.fitness > options.recovery_ratio * reference + options.recovery_margin) tracker.Recover(previous, &est);
+        if (std::isfinite(reference) && est.fitness > options.recovery_ratio * reference + options.recovery_margin) {
+          tracker.Recover(previous, &est);
+        }
       }
       if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {
         // Re-initialise from the detections rather than search around a wrong pose.
@@ -656,7 +666,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     }
     previous = est.q;
     previous_status = est.status;
-    recent.emplace_back(est.fitness, est.held);
+    recent.push_back({est.fitness, est.held, f == 0});
     if (static_cast<int>(recent.size()) > kRecoveryWindow) recent.pop_front();
     if (stream) {
       stream->sink(std::move(est), data.markers);

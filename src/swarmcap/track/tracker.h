@@ -199,7 +199,8 @@ struct TrackerOptions {
   RefineOptions refine_options;
 
   // Not in the paper: recovery. When a frame's cost exceeds
-  // recovery_ratio x the lowest cost of the last 10 frames +
+  // recovery_ratio x the lowest cost of the last 10 frames (frame 0, whose
+  // search starts at the initialisation, not among them) +
   // recovery_margin (a limb
   // jumped to other detections, or the motion outran the prediction), up
   // to recovery_sweeps extra sweeps run, with every sigma multiplied by

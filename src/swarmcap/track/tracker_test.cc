@@ -501,6 +501,21 @@ TEST(Tracker, RecoveryRunsExtraSweepsWhenTheCostJumps) {
   }
 }
 
+// Frame 0 starts at the initialisation (here the truth, a near-zero cost
+// no tracked frame reaches): it is not the recovery's reference, or every
+// frame after it would "recover" (issue 13).
+TEST(Tracker, TheInitFrameIsNotTheRecoveryReference) {
+  const auto fx = MakeFixture("builtin:walk", 0.2);
+  TrackerOptions o;
+  o.refine = false;
+  const TrackResult r = TrackTake(fx->take, *fx->model, o);
+  ASSERT_GE(r.frames.size(), 2u);
+  // What the old reference would have triggered on.
+  ASSERT_GT(r.frames[1].fitness, o.recovery_ratio * r.frames[0].fitness + o.recovery_margin);
+  EXPECT_EQ(r.frames[1].recovery_sweeps, 0);
+  EXPECT_EQ(r.frames[1].evaluations, 4300);
+}
+
 TEST(Tracker, ThePointPriorAddsToTheCostButNotAtTheTruth) {
   const auto fx = MakeFixture("builtin:walk", 0.3);
   TrackerOptions o;
