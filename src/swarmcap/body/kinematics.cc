@@ -22,7 +22,9 @@ inline void RotateColumns(Eigen::Matrix3d& m, int axis, double angle) {
   m.col(k) = c * ck - s * cj;
 }
 
-// Joint k's Euler frame, axes and origin from its parent's (already computed).
+// Joint k's Euler frame, axes (kAxes: only Jacobians read them) and origin
+// from its parent's (already computed).
+template <bool kAxes = true>
 inline void ComputeJoint(const BodyModel& model, const double* q, int k, BodyData* data) {
   Eigen::Matrix3d& m = data->joint_rotation[k];
   const double* angles;
@@ -40,7 +42,7 @@ inline void ComputeJoint(const BodyModel& model, const double* q, int k, BodyDat
   const std::array<int, 3>& order = model.axis_order(k);
   Eigen::Matrix3d& axes = data->joint_axes[k];
   for (int f = 0; f < 3; ++f) {
-    axes.col(f) = m.col(order[f]);
+    if constexpr (kAxes) axes.col(f) = m.col(order[f]);
     RotateColumns(m, order[f], angles[f]);
   }
 }
@@ -51,13 +53,14 @@ inline void ComputeMarker(const BodyModel& model, int m, BodyData* data) {
       data->joint_rotation[k] * model.euler_marker_point(m) + data->joint_origin[k];
 }
 
+template <bool kAxes = true>
 void ForwardKinematicsMask(const BodyModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,
                            uint32_t mask, BodyData* data) {
   model.Check(*data);
   SWARMCAP_CHECK(q.size() == kNumBodyParams);
   const double* qd = q.data();
   for (int k = 0; k < kNumModelJoints; ++k) {
-    if (mask & (1u << k)) ComputeJoint(model, qd, k, data);
+    if (mask & (1u << k)) ComputeJoint<kAxes>(model, qd, k, data);
   }
   for (int m = 0; m < kNumMarkers; ++m) {
     if (mask & (1u << model.marker_joint(m))) ComputeMarker(model, m, data);
@@ -89,6 +92,63 @@ void ForwardKinematicsChanged(const BodyModel& model, const Eigen::Ref<const Eig
     mask |= model.subtree_mask(model.param_joint(p));
   }
   ForwardKinematicsMask(model, q, mask, data);
+}
+
+void ForwardKinematicsJoints(const BodyModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+                             uint32_t joint_mask, BodyData* data) {
+  ForwardKinematicsMask<false>(model, q, joint_mask, data);
+}
+
+void PrepareRigidRoot(const BodyModel& model, const BodyData& base, uint32_t chain_mask, RigidRoot* rigid) {
+  model.Check(base);
+  SWARMCAP_CHECK((chain_mask & 1u) == 0);
+  rigid->chain_mask = chain_mask;
+  const Eigen::Matrix3d rt = base.joint_rotation[0].transpose();
+  const Eigen::Vector3d& o = base.joint_origin[0];
+  rigid->num_support = 0;
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    const int p = model.parent(k);
+    if (!(chain_mask & (1u << k)) || p == 0 || (chain_mask & (1u << p))) continue;
+    bool listed = false;
+    for (int i = 0; i < rigid->num_support; ++i) listed = listed || rigid->support[i] == p;
+    if (listed) continue;
+    const int i = rigid->num_support++;
+    rigid->support[i] = p;
+    rigid->support_rotation[i] = rt * base.joint_rotation[p];
+    rigid->support_origin[i] = rt * (base.joint_origin[p] - o);
+  }
+  rigid->num_rigid = 0;
+  for (int m = 0; m < kNumMarkers; ++m) {
+    if (chain_mask & (1u << model.marker_joint(m))) continue;
+    const int i = rigid->num_rigid++;
+    rigid->rigid_markers[i] = m;
+    rigid->local[i] = rt * (base.markers.col(m) - o);
+  }
+}
+
+void ForwardKinematicsRigidRoot(const BodyModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const RigidRoot& rigid, BodyData* data) {
+  model.Check(*data);
+  SWARMCAP_CHECK(q.size() == kNumBodyParams);
+  const double* qd = q.data();
+  ComputeJoint<false>(model, qd, 0, data);
+  const Eigen::Matrix3d& r = data->joint_rotation[0];
+  const Eigen::Vector3d& o = data->joint_origin[0];
+  for (int i = 0; i < rigid.num_support; ++i) {
+    const int k = rigid.support[i];
+    data->joint_rotation[k].noalias() = r * rigid.support_rotation[i];
+    data->joint_origin[k].noalias() = r * rigid.support_origin[i] + o;
+  }
+  const uint32_t chain = rigid.chain_mask;
+  for (int k = 1; k < kNumModelJoints; ++k) {
+    if (chain & (1u << k)) ComputeJoint<false>(model, qd, k, data);
+  }
+  for (int m = 0; m < kNumMarkers; ++m) {
+    if (chain & (1u << model.marker_joint(m))) ComputeMarker(model, m, data);
+  }
+  for (int i = 0; i < rigid.num_rigid; ++i) {
+    data->markers.col(rigid.rigid_markers[i]).noalias() = r * rigid.local[i] + o;
+  }
 }
 
 void MarkerJacobian(const BodyModel& model, const BodyData& data, Eigen::MatrixXd* jac) {

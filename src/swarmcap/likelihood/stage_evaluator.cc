@@ -31,14 +31,25 @@ StageEvaluator::StageEvaluator(const BodyModel& model, const Likelihood& likelih
 
 void StageEvaluator::SetStage(std::span<const int> params) {
   uint32_t mask = 0;
+  uint32_t chain = 0;
+  bool root = false;
   in_stage_.fill(false);
   stage_params_.assign(params.begin(), params.end());
   for (const int p : params) {
     SWARMCAP_CHECK_MSG(p >= 0 && p < kNumBodyParams, "SetStage: parameter index out of range");
-    mask |= model_.subtree_mask(model_.param_joint(p));
+    const int joint = model_.param_joint(p);
+    mask |= model_.subtree_mask(joint);
+    if (joint == 0) {
+      root = true;
+    } else {
+      chain |= model_.subtree_mask(joint);
+    }
     in_stage_[p] = true;
   }
   moved_joint_mask_ = mask;
+  rigid_root_ = root;
+  chain_mask_ = chain;
+  if (rigid_root_ && has_base_) PrepareRigidRoot(model_, base_, chain_mask_, &rigid_);
   moved_markers_.clear();
   for (int m = 0; m < kNumMarkers; ++m) {
     if (mask & (1u << model_.marker_joint(m))) moved_markers_.push_back(m);
@@ -50,6 +61,7 @@ void StageEvaluator::SetBase(const Eigen::VectorXd& q) {
   SWARMCAP_CHECK(q.size() == kNumBodyParams);
   ForwardKinematics(model_, q, &base_);
   likelihood_.MarkerScores(obs_, base_, kAllMarkers, base_scores_.data());
+  if (rigid_root_) PrepareRigidRoot(model_, base_, chain_mask_, &rigid_);
   work_ = base_;
   scores_ = base_scores_;
   base_q_ = q;
@@ -72,9 +84,15 @@ double StageEvaluator::Evaluate(const Eigen::VectorXd& q) {
   }
   ++evaluations_;
   if (moved_markers_.empty()) return SumCost(scores_);
-  // Only the stage's joints (and their descendants) are recomputed; their
-  // parents outside the stage still hold the base's kinematics.
-  ForwardKinematicsChanged(model_, q, stage_params_, &work_);
+  if (rigid_root_) {
+    // The root moves everything: FK of the root and the chain, the other
+    // markers moved rigidly with the root.
+    ForwardKinematicsRigidRoot(model_, q, rigid_, &work_);
+  } else {
+    // Only the stage's joints (and their descendants) are recomputed; their
+    // parents outside the stage still hold the base's kinematics.
+    ForwardKinematicsJoints(model_, q, moved_joint_mask_, &work_);
+  }
   likelihood_.MarkerScores(obs_, work_, moved_markers_, scores_.data());
   return SumCost(scores_);
 }

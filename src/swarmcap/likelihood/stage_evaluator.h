@@ -6,16 +6,24 @@
 // base only in the stage's parameters: it copies the base kinematics,
 // recomputes only the joints those parameters move (partial FK) and the
 // scores of only the markers they move; the other markers' scores come from
-// the cache. The result equals a full evaluation exactly (a test checks):
+// the cache. Without the root in the stage the result equals a full
+// evaluation exactly (a test checks; with it, see below):
 // the partial FK repeats the full pass's arithmetic for the moved joints,
 // and the 19 scores are always summed in marker order.
 //
 // In fact nothing is copied per evaluation: the workspace keeps the base
 // pose's kinematics for every joint outside the stage, and each Evaluate
 // overwrites only the stage's joints and markers. Evaluate allocates
-// nothing. A stage that includes the root (the root refinement of stages
-// 2-6: root's 6 + a partition's 9) moves every marker, and Evaluate is then
-// a full evaluation.
+// nothing. A stage that includes the root (stage 1, and the root
+// refinement of stages 2-6: root's 6 + a partition's 9) moves every
+// marker, but a root change is a rigid motion: Evaluate then runs FK only
+// for the root and the partition's chain and moves the other markers with
+// the root from their base positions in the root's frame
+// (ForwardKinematicsRigidRoot). Those scores equal a full evaluation's up
+// to rounding (markers within ~1e-16 m), not bit for bit; a stage without
+// the root stays exact. Evaluate leaves last_data().joint_axes (for
+// Jacobians) at the base's, and with the root the frames of joints off the
+// chain too.
 //
 // One StageEvaluator per thread (it holds the workspace); the model, the
 // likelihood and the observations are shared read-only.
@@ -29,6 +37,7 @@
 #include <Eigen/Core>
 
 #include "swarmcap/body/body_model.h"
+#include "swarmcap/body/kinematics.h"
 #include "swarmcap/likelihood/likelihood.h"
 
 namespace swarmcap {
@@ -67,6 +76,11 @@ class StageEvaluator {
   std::array<double, kNumMarkers> scores_{};
   long evaluations_ = 0;
   uint32_t moved_joint_mask_ = 0;
+  // A stage with root parameters: its chain (the other parameters' joints
+  // and descendants) by FK, the rest moved rigidly with the root.
+  bool rigid_root_ = false;
+  uint32_t chain_mask_ = 0;
+  RigidRoot rigid_;
   bool has_base_ = false;
   // False when work_/scores_ may differ from the base outside the stage
   // (after EvaluateFull or SetStage): the next Evaluate restores them.
