@@ -11,6 +11,7 @@
 #include <string>
 
 #include "swarmcap/body/kinematics.h"
+#include "swarmcap/likelihood/fast_log.h"
 #include "swarmcap/likelihood/stage_evaluator.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
@@ -234,18 +235,43 @@ class Tracker::StageObjective : public Objective {
 void Tracker::SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight) {
   SWARMCAP_CHECK(scale_m > 0.0);
   prior_points_ = points;
+  // The coordinates by axis (x of every point, then y, then z), so that
+  // PointPriorCost's loop over points vectorises.
+  const Eigen::Index n = points.cols();
+  prior_soa_.resize(3 * static_cast<size_t>(n));
+  for (Eigen::Index p = 0; p < n; ++p) {
+    for (int a = 0; a < 3; ++a) prior_soa_[a * n + p] = points(a, p);
+  }
   prior_inv_scale2_ = 1.0 / (scale_m * scale_m);
   prior_weight_ = points.cols() > 0 ? weight : 0.0;
 }
 
 double Tracker::PointPriorCost(const BodyData& data) const {
+  // Per point: the squared distance to its nearest marker (a min, so the
+  // same whatever the order: markers outer, points inner, vectorised, in
+  // chunks of kChunk points on the stack), then the fast log.
+  constexpr int kChunk = 64;
   const Eigen::Index n = prior_points_.cols();
+  const double* px = prior_soa_.data();
+  const double* py = px + n;
+  const double* pz = py + n;
   double sum = 0.0;
-  for (Eigen::Index p = 0; p < n; ++p) {
-    const Eigen::Vector3d x = prior_points_.col(p);
-    double best = std::numeric_limits<double>::infinity();
-    for (int m = 0; m < kNumMarkers; ++m) best = std::min(best, (data.markers.col(m) - x).squaredNorm());
-    sum += std::log1p(best * prior_inv_scale2_);
+  for (Eigen::Index first = 0; first < n; first += kChunk) {
+    const int count = static_cast<int>(std::min<Eigen::Index>(kChunk, n - first));
+    double best[kChunk];
+    for (int i = 0; i < count; ++i) best[i] = std::numeric_limits<double>::infinity();
+    for (int m = 0; m < kNumMarkers; ++m) {
+      const double mx = data.markers(0, m), my = data.markers(1, m), mz = data.markers(2, m);
+      for (int i = 0; i < count; ++i) {
+        const double dx = mx - px[first + i], dy = my - py[first + i], dz = mz - pz[first + i];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        best[i] = d2 < best[i] ? d2 : best[i];
+      }
+    }
+    for (int i = 0; i < count; ++i) {
+      const double x = best[i] * prior_inv_scale2_;
+      sum += x < std::numeric_limits<double>::infinity() ? internal::Log1pNonNegative(x) : std::log1p(x);
+    }
   }
   return prior_weight_ * sum / std::max(static_cast<double>(n), options_.point_prior_full_points);
 }

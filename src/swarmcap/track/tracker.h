@@ -396,6 +396,7 @@ class Tracker {
   std::vector<std::unique_ptr<StageEvaluator>> evaluators_;  // one per thread
   std::unique_ptr<BodyData> refine_data_;
   Eigen::Matrix3Xd prior_points_;
+  std::vector<double> prior_soa_;  // prior_points_ by axis
   double prior_inv_scale2_ = 0.0;
   double prior_weight_ = 0.0;
   double PointPriorCost(const BodyData& data) const;
