@@ -49,8 +49,9 @@ inline constexpr int kMaxLikelihoodViews = 32;
 //    over a plain grid of the detections, with a safe stopping bound.
 //  - a "gated" grid for one radius (set_gate_px, the robust likelihood's
 //    gate): each cell lists the detections within the radius of some point
-//    of the cell, so NearestWithin(radius == gate) scans one short list.
-//    Other radii scan the plain grid's cells under the disc.
+//    of the cell, so NearestWithin(radius <= gate) scans one short list
+//    (the refinement's 20 px gate too). Larger radii scan the plain grid's
+//    cells under the disc.
 // Building all of it (and the pair table) takes about 0.15 ms per 4-view
 // frame of ~20 detections per view (bench/likelihood_bench.cc).
 class FrameObservations {
@@ -132,7 +133,7 @@ class FrameObservations {
     double origin_u, origin_v, inv_cell;
     int cols, rows;
     double cols_f, rows_f;  // the same as doubles
-    double radius2;  // gate_px^2
+    double radius2;  // gate_px^2 (NearestWithin: radius_px^2, radius_px <= gate_px)
     // As NearestWithin(view, (u, v), gate_px, dist2).
     inline int Find(double u, double v, double* dist2) const;
   };
@@ -340,8 +341,12 @@ inline int FrameObservations::GateGrid::Find(double u, double v, double* dist2) 
 
 inline int FrameObservations::NearestWithin(int view, const Eigen::Vector2d& px, double radius_px,
                                             double* dist2) const {
-  if (radius_px != gate_px_ || !(gate_px_ > 0.0)) return NearestWithinScan(view, px, radius_px, dist2);
-  return gate_grid(view).Find(px.x(), px.y(), dist2);
+  if (!(gate_px_ > 0.0) || !(radius_px <= gate_px_)) return NearestWithinScan(view, px, radius_px, dist2);
+  // A detection within radius_px <= gate_px of the query is within the
+  // gate of its cell, so it is on the cell's list: the same answer.
+  GateGrid grid = gate_grid(view);
+  grid.radius2 = radius_px * radius_px;
+  return grid.Find(px.x(), px.y(), dist2);
 }
 
 inline double FrameObservations::SymmetricEpipolarDistance2(const Eigen::Matrix3d& f, const double* a,
