@@ -1,5 +1,7 @@
 #include "swarmcap/track/refine.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -73,6 +75,24 @@ double Rms(const FrameObservations& obs, const BodyData& data, const std::vector
   return std::sqrt(s / pairs.size());
 }
 
+// The parameters that move marker m (the root's 6 and 3 per joint on its
+// chain to the root): the only nonzero columns of its Jacobian rows.
+struct MarkerParams {
+  std::array<std::array<int, kNumBodyParams>, kNumMarkers> params;
+  std::array<int, kNumMarkers> count{};
+  explicit MarkerParams(const BodyModel& model) {
+    for (int m = 0; m < kNumMarkers; ++m) {
+      int n = 0;
+      for (int j = model.marker_joint(m); j >= 0; j = model.parent(j)) {
+        const int first = FirstParam(j), last = j == 0 ? 6 : FirstParam(j) + 3;
+        for (int i = first; i < last; ++i) params[m][n++] = i;
+      }
+      std::sort(params[m].begin(), params[m].begin() + n);
+      count[m] = n;
+    }
+  }
+};
+
 // The LM of RefinePose and RefinePoseToPairs: `associate` (when set)
 // redoes *pairs after every accepted step.
 RefineSummary Minimize(const BodyModel& model, const FrameObservations& obs, const RefineOptions& options,
@@ -88,7 +108,8 @@ RefineSummary Minimize(const BodyModel& model, const FrameObservations& obs, con
   Eigen::MatrixXd jac(3 * kNumMarkers, kNumBodyParams);
   Eigen::MatrixXd jtj(kNumBodyParams, kNumBodyParams);
   Eigen::VectorXd jtr(kNumBodyParams), step(kNumBodyParams), trial(kNumBodyParams);
-  Eigen::Matrix<double, 2, kNumBodyParams> jp;
+  const MarkerParams marker_params(model);
+  double jp0[kNumBodyParams], jp1[kNumBodyParams];
   BodyData trial_data(model);
   double lambda = 1e-3;
   double cost = Cost(obs, *data, pairs, options) + w2 * (*q - q0).squaredNorm();
@@ -102,9 +123,22 @@ RefineSummary Minimize(const BodyModel& model, const FrameObservations& obs, con
       if (!ProjectUndistortedWithJacobian(obs.projector(p.view), data->markers.col(p.marker), &px, &jproj)) continue;
       const Eigen::Vector2d r = px - p.detection;
       const double w = 1.0 / (1.0 + r.squaredNorm() / (options.huber_px * options.huber_px));  // IRLS weight
-      jp.noalias() = jproj * jac.middleRows<3>(3 * p.marker);
-      jtj.noalias() += w * jp.transpose() * jp;
-      jtr.noalias() += w * jp.transpose() * r;
+      // w J_p^T J_p and w J_p^T r over the marker's nonzero columns only
+      // (J_p = jproj * the marker's Jacobian rows; the other columns are 0).
+      const int n = marker_params.count[p.marker];
+      const int* cols = marker_params.params[p.marker].data();
+      const auto rows = jac.middleRows<3>(3 * p.marker);
+      for (int a = 0; a < n; ++a) {
+        const auto c = rows.col(cols[a]);
+        jp0[a] = jproj(0, 0) * c[0] + jproj(0, 1) * c[1] + jproj(0, 2) * c[2];
+        jp1[a] = jproj(1, 0) * c[0] + jproj(1, 1) * c[1] + jproj(1, 2) * c[2];
+      }
+      for (int a = 0; a < n; ++a) {
+        const double wa0 = w * jp0[a], wa1 = w * jp1[a];
+        double* col = jtj.col(cols[a]).data();
+        for (int b = 0; b < n; ++b) col[cols[b]] += wa0 * jp0[b] + wa1 * jp1[b];
+        jtr[cols[a]] += wa0 * r[0] + wa1 * r[1];
+      }
     }
     jtj.diagonal().array() += w2;
     jtr += w2 * (*q - q0);
