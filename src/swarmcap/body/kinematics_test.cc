@@ -106,6 +106,45 @@ TEST(Kinematics, ChangedParamsFkEqualsFullFk) {
   }
 }
 
+// The stage-local hot paths: ForwardKinematicsJoints gives exactly the
+// markers of ForwardKinematicsChanged; ForwardKinematicsRigidRoot those of
+// a full pass up to rounding, for the root alone and with each partition.
+TEST(Kinematics, RigidRootAndJointsMatchFullFk) {
+  std::mt19937 rng(5);
+  const BodyModel model = MakeGenericModel(testing::AsfLikeSkeleton(), &rng);
+  BodyData base(model), work(model), full(model);
+  std::normal_distribution<double> normal(0.0, 0.2);
+  for (const BodyPartition& part : model.partitions()) {
+    uint32_t chain = 0;
+    for (int j : part.joints) {
+      if (j != 0) chain |= model.subtree_mask(j);
+    }
+    for (int trial = 0; trial < 10; ++trial) {
+      const Eigen::VectorXd q0 = RandomPose(&rng);
+      ForwardKinematics(model, q0, &base);
+      RigidRoot rigid;
+      PrepareRigidRoot(model, base, chain, &rigid);
+      Eigen::VectorXd q = q0;
+      for (int p = 0; p < 6; ++p) q[p] += normal(rng);
+      for (int p : part.params) q[p] += normal(rng);
+      work = base;
+      ForwardKinematicsRigidRoot(model, q, rigid, &work);
+      ForwardKinematics(model, q, &full);
+      EXPECT_LE((work.markers - full.markers).cwiseAbs().maxCoeff(), 1e-13) << part.name;
+      // Without the root: the partition's joints, bit for bit.
+      Eigen::VectorXd ql = q0;
+      for (int p : part.params) ql[p] += 0.1;
+      if (part.name == "torso") continue;
+      BodyData changed(model);
+      changed = base;
+      work = base;
+      ForwardKinematicsChanged(model, ql, part.params, &changed);
+      ForwardKinematicsJoints(model, ql, part.moved_joint_mask, &work);
+      EXPECT_EQ(work.markers, changed.markers) << part.name;
+    }
+  }
+}
+
 TEST(Kinematics, JacobianMatchesCentralDifferences) {
   std::mt19937 rng(11);
   for (const Skeleton& s : {BuiltinSkeleton(), testing::AsfLikeSkeleton(), testing::MrlLikeSkeleton()}) {
