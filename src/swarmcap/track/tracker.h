@@ -199,7 +199,8 @@ struct TrackerOptions {
   RefineOptions refine_options;
 
   // Not in the paper: recovery. When a frame's cost exceeds
-  // recovery_ratio x the lowest cost of the last 10 frames +
+  // recovery_ratio x the lowest cost of the last 10 frames (frame 0, whose
+  // search starts at the initialisation, not among them) +
   // recovery_margin (a limb
   // jumped to other detections, or the motion outran the prediction), up
   // to recovery_sweeps extra sweeps run, with every sigma multiplied by
@@ -395,6 +396,7 @@ class Tracker {
   std::vector<std::unique_ptr<StageEvaluator>> evaluators_;  // one per thread
   std::unique_ptr<BodyData> refine_data_;
   Eigen::Matrix3Xd prior_points_;
+  std::vector<double> prior_soa_;  // prior_points_ by axis
   double prior_inv_scale2_ = 0.0;
   double prior_weight_ = 0.0;
   double PointPriorCost(const BodyData& data) const;
