@@ -101,10 +101,8 @@ def main():
         ax.set_xlabel(names[axis])
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
-        if axis in ("views", "particles"):
-            ax.set_xscale("log", base=2)
-            ax.set_xticks(x)
-            ax.set_xticklabels([r[0] for r in rows])
+        ax.set_xlim(left=0)
+        ax.set_xticks(x)
         ax.legend(fontsize=8)
     fig.suptitle("swarmcap track, one thread, builtin:walk, --init truth --smooth off")
     fig.tight_layout()

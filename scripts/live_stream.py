@@ -122,8 +122,8 @@ def main():
             if delay > 0:
                 time.sleep(delay)
             data = ("\n".join(rows) + "\n\n") if rows else f"{i}\n"
+            sent[i] = time.monotonic()  # before the send: the latency is not shortened by the GIL
             send(data.encode())
-            sent[i] = time.monotonic()
         close_send()
 
     st = threading.Thread(target=sender)
@@ -173,6 +173,9 @@ def main():
         "frames": n, "received": len(received), "rate_hz": a.rate, "mode": a.mode,
         "first_frame_ms": 1000.0 * e2e[0] if e2e else None,
         "end_to_end_ms": {"p50": percentile(e2e_ms, 50), "p99": percentile(e2e_ms, 99), "max": max(e2e_ms, default=float("nan"))},
+        # after the first second: once the frames queued behind the first one (the automatic initialisation) are out
+        "end_to_end_after_1s_ms": {"p50": percentile(e2e_ms[int(a.rate):], 50), "p99": percentile(e2e_ms[int(a.rate):], 99),
+                                   "max": max(e2e_ms[int(a.rate):], default=float("nan"))},
         "server_latency_ms": {"p50": percentile(server_ms, 50), "p99": percentile(server_ms, 99)},
         "solve_ms": {"p50": percentile(solve_ms, 50), "p99": percentile(solve_ms, 99)},
         "statuses": dict(collections.Counter(j["status"] for _, j in received)),

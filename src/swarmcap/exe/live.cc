@@ -36,6 +36,7 @@ struct LiveArgs {
   CalibrationReadOptions calibration;
   TrackerOptions options;
   double fps = 0.0;
+  int particles = 0, iterations = 0;
   bool use_stdin = false, paper = false, strict = false, quiet = false;
 };
 
@@ -112,6 +113,11 @@ void RunLiveCommand(LiveArgs& a) {
   TrackerOptions& opt = a.options;
   opt.init = "auto";
   opt.noise_px = ParseNoisePxArg(a.noise_px);
+  if (a.particles < 0 || a.iterations < 0) throw UsageError("--particles and --iterations must be >= 1");
+  for (int s = 0; s < kNumPartitions - 1; ++s) {
+    opt.particles[s] = a.particles;
+    opt.iterations[s] = a.iterations;
+  }
   if (a.paper) {
     opt = TrackerOptions::Paper(opt);
     opt.init = "auto";
@@ -187,6 +193,11 @@ void AddLiveCommand(CLI::App& app) {
                   "back on the same connection");
   cmd->add_option("--smooth", a->smooth, "off, or lag:N (frame t leaves once t + N is tracked)")->capture_default_str();
   cmd->add_option("--config", o.config, "particle budget preset: " + ConfigPresetNames())->capture_default_str();
+  cmd->add_option("--particles", a->particles,
+                  "particles of stages 1-5, 1.." + std::to_string(kMaxParticles) + " (default: the preset's; fewer "
+                  "for a higher frame rate)");
+  cmd->add_option("--iterations", a->iterations,
+                  "iterations of stages 1-5, 1.." + std::to_string(kMaxIterations) + " (default: the preset's)");
   AddSeedOption(cmd, "--seed", &o.seed, "random seed");
   cmd->add_option("--threads", o.threads, "threads evaluating particles, 1.." + std::to_string(kMaxThreads))
       ->capture_default_str();
