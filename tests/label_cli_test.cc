@@ -110,6 +110,35 @@ TEST(LabelCliTest, LabelsAC3dAndWritesWhatOtherToolsRead) {
   ASSERT_EQ(again.code, 0) << again.out;
   EXPECT_NEAR(ReadJson(dir + "/from_points/summary.json")["score"]["f1"].get<double>(),
               s["score"]["f1"].get<double>(), 1e-9);
+  // The same points in a Z-up world (a take of synth --markers in a Z-up
+  // rig): take.json's placement.rig_up_axis beside points.csv says so.
+  const std::string zup = dir + "/zup_take";
+  fs::create_directories(zup);
+  {
+    std::ifstream in(out + "/points.csv");
+    std::ofstream o(zup + "/points.csv");
+    std::string line;
+    std::getline(in, line);
+    o << line << "\n";
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      std::stringstream ss(line);
+      std::string f, x, y, z;
+      std::getline(ss, f, ',');
+      std::getline(ss, x, ',');
+      std::getline(ss, y, ',');
+      std::getline(ss, z, ',');
+      o << f << "," << x << "," << -std::stod(z) << "," << y << "\n";  // (x, y, z) -> (x, -z, y): up is +z
+    }
+  }
+  fs::copy_file(out + "/point_labels.csv", zup + "/point_labels.csv");
+  std::ofstream(zup + "/take.json") << R"({"placement": {"rig_up_axis": "+z"}})";
+  const auto zr = RunCli("label --points " + zup + "/points.csv --subject " + dir + "/subject --out " + dir +
+                         "/from_zup --quiet");
+  ASSERT_EQ(zr.code, 0) << zr.out;
+  EXPECT_NE(zr.out.find("up axis is +z"), std::string::npos) << zr.out;
+  EXPECT_NEAR(ReadJson(dir + "/from_zup/summary.json")["score"]["f1"].get<double>(), s["score"]["f1"].get<double>(),
+              1e-3);
   // With drop-outs, ghosts and noise added: still labelled.
   const auto noisy = RunCli("label --c3d " + c3d + " --subject " + dir +
                             "/subject --detection-rate 0.9 --false-positives 20 --noise-mm 5 --out " + dir +

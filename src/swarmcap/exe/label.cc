@@ -127,6 +127,22 @@ Input FromC3d(const LabelArgs& a, const Subject& subject) {
   return in;
 }
 
+// The world's up axis of the take that holds `points_path` (take.json's
+// placement.rig_up_axis, written by synth --markers; "+y" for a pear16
+// take), or "" when there is no such take.
+std::string TakeUpAxis(const std::string& points_path) {
+  const std::string take_json = (std::filesystem::path(points_path).parent_path() / "take.json").string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(take_json, ec)) return "";
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadFileToString(take_json));
+    const nlohmann::json& up = j.at("placement").at("rig_up_axis");
+    return up.is_string() ? up.get<std::string>() : "";
+  } catch (const std::exception&) {
+    return "";  // not a take of recorded markers: the default stands
+  }
+}
+
 Input FromPoints(const LabelArgs& a, const Subject& subject) {
   const PointRows rows = ReadPointsCsv(a.points);
   Input in;
@@ -147,7 +163,12 @@ Input FromPoints(const LabelArgs& a, const Subject& subject) {
   }
   in.first_frame = begin;
   in.num_rows = rows.num_rows;
-  in.world_from_input = UpToY(a.up.empty() ? "+y" : a.up);
+  std::string up = a.up;
+  if (up.empty()) {
+    up = TakeUpAxis(a.points);
+    if (!up.empty() && up != "+y") fmt::print(stderr, "swarmcap label: the take's up axis is {} (take.json placement)\n", up);
+  }
+  in.world_from_input = UpToY(up.empty() ? "+y" : up);
   for (int f = begin; f < end; ++f) {
     in.points.push_back(rows.points[f]);
     in.row.push_back(rows.row[f]);
@@ -190,7 +211,8 @@ void AddLabelCommand(CLI::App& app) {
   cmd->add_option("--frames", a->frames,
                   "frames A:B (B exclusive): the C3D's own frame numbers, or points.csv's frames");
   cmd->add_option("--up", a->up,
-                  "the input's up axis (+x -x +y -y +z -z; default: the subject's for a C3D, +y for points.csv)");
+                  "the input's up axis (+x -x +y -y +z -z; default: the subject's for a C3D; for points.csv its take's "
+                  "(take.json placement.rig_up_axis), else +y)");
   cmd->add_option("--gate-mm", a->gate_mm, "largest gate: no marker takes a point farther from its prediction (1..1000 mm)")
       ->capture_default_str();
   cmd->add_option("--detection-rate", a->perturb.detection_rate,
