@@ -139,6 +139,17 @@ TEST(LabelCliTest, LabelsAC3dAndWritesWhatOtherToolsRead) {
   EXPECT_NE(zr.out.find("up axis is +z"), std::string::npos) << zr.out;
   EXPECT_NEAR(ReadJson(dir + "/from_zup/summary.json")["score"]["f1"].get<double>(), s["score"]["f1"].get<double>(),
               1e-3);
+  // frames.csv: a row per frame, each tracked here.
+  EXPECT_EQ(DataRows(dir + "/from_zup/frames.csv"), 120);
+  EXPECT_EQ(ReadJson(dir + "/from_zup/summary.json")["quality"]["counts"]["tracked"].get<int>(), 120);
+  // The wrong up axis: every frame is flagged and the terminal says so.
+  const auto wrong = RunCli("label --points " + zup + "/points.csv --up +y --subject " + dir + "/subject --out " +
+                            dir + "/wrong_up --quiet");
+  ASSERT_EQ(wrong.code, 0) << wrong.out;
+  EXPECT_NE(wrong.out.find("frames not labelled with confidence"), std::string::npos) << wrong.out;
+  const nlohmann::json w = ReadJson(dir + "/wrong_up/summary.json");
+  EXPECT_GT(w["quality"]["counts"]["uncertain"].get<int>() + w["quality"]["counts"]["lost"].get<int>(), 60)
+      << w.dump(2);
   // With drop-outs, ghosts and noise added: still labelled.
   const auto noisy = RunCli("label --c3d " + c3d + " --subject " + dir +
                             "/subject --detection-rate 0.9 --false-positives 20 --noise-mm 5 --out " + dir +

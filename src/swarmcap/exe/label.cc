@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -196,6 +197,48 @@ void NumberRows(Input* in) {
 
 }  // namespace
 
+// Each frame's quality (frames.csv): the share of the subject's markers
+// given a point and the fit's RMS; `lost` below 30 % of the markers (or no
+// fit), `uncertain` below 80 % or with a fit the point noise does not
+// explain (RMS above 4 x the labeller's noise estimate in 3-D, and above
+// 5 mm), else `tracked`.
+struct LabelFrameQuality {
+  std::vector<double> share;
+  std::vector<std::string> status;
+  std::map<std::string, int> counts;
+  std::vector<std::string> ranges;  // "status first-last" of every run not tracked
+};
+
+LabelFrameQuality AssessLabelFrames(const PointLabelling& result, int num_markers, int first_frame) {
+  LabelFrameQuality q;
+  const int n = static_cast<int>(result.labels.size());
+  const double limit = std::max(5.0, 4.0 * std::sqrt(3.0) * result.noise_mm);
+  for (int i = 0; i < n; ++i) {
+    int labelled = 0;
+    for (int m : result.labels[i]) labelled += m >= 0;
+    const double share = num_markers ? static_cast<double>(labelled) / num_markers : 0.0;
+    const double rms = result.rms_mm[i];
+    const char* status = "tracked";
+    if (share < 0.3 || !std::isfinite(rms)) {
+      status = "lost";
+    } else if (share < 0.8 || rms > limit) {
+      status = "uncertain";
+    }
+    q.share.push_back(share);
+    q.status.push_back(status);
+    ++q.counts[status];
+  }
+  for (int i = 0; i < n;) {
+    int j = i;
+    while (j + 1 < n && q.status[j + 1] == q.status[i]) ++j;
+    if (q.status[i] != "tracked") {
+      q.ranges.push_back(fmt::format("{} {}-{}", q.status[i], first_frame + i, first_frame + j));
+    }
+    i = j + 1;
+  }
+  return q;
+}
+
 void AddLabelCommand(CLI::App& app) {
   auto a = std::make_shared<LabelArgs>();
   CLI::App* cmd = app.add_subcommand(
@@ -312,6 +355,14 @@ void AddLabelCommand(CLI::App& app) {
     }
     WriteFileAtomically(out.Path("markers.csv"), csv);
     WriteC3d(c, out.Path("markers.c3d"));
+    LabelFrameQuality quality = AssessLabelFrames(result, num_markers, in.first_frame);
+    std::string frames_csv = "frame,points,labelled_share,fit_rms_mm,status\n";
+    for (int i = 0; i < n; ++i) {
+      frames_csv += fmt::format("{},{},{:.4f},{},{}\n", in.first_frame + i, in.points[i].size(), quality.share[i],
+                                std::isfinite(result.rms_mm[i]) ? fmt::format("{:.3f}", result.rms_mm[i]) : "",
+                                quality.status[i]);
+    }
+    WriteFileAtomically(out.Path("frames.csv"), frames_csv);
 
     double rms_sum = 0;
     int rms_n = 0;
@@ -339,6 +390,10 @@ void AddLabelCommand(CLI::App& app) {
     j["ms_per_frame"] = n ? ms / n : 0.0;
     j["start_s"] = result.start_seconds;
     j["tracking_ms_per_frame"] = n ? (ms - 1000.0 * result.start_seconds) / n : 0.0;
+    j["quality"] = {{"counts", {{"tracked", quality.counts["tracked"]},
+                                {"uncertain", quality.counts["uncertain"]},
+                                {"lost", quality.counts["lost"]}}},
+                    {"not_tracked", quality.ranges}};
     if (in.has_truth) {
       j["score"] = {{"against", in.truth_from},
                     {"precision", score.precision()},
@@ -351,6 +406,17 @@ void AddLabelCommand(CLI::App& app) {
     }
     WriteFileAtomically(out.Path("summary.json"), j.dump(2) + "\n");
     out.Commit();
+    const int doubtful = quality.counts["uncertain"] + quality.counts["lost"];
+    if (doubtful > 0) {
+      std::string list;
+      for (size_t r = 0; r < quality.ranges.size() && r < 8; ++r) list += (r ? ", " : "") + quality.ranges[r];
+      if (quality.ranges.size() > 8) list += fmt::format(", ... ({} runs)", quality.ranges.size());
+      fmt::print(stderr,
+                 "swarmcap: warning: {} of {} frames not labelled with confidence: {} uncertain, {} lost ({}; "
+                 "frames.csv, status){}\n",
+                 doubtful, n, quality.counts["uncertain"], quality.counts["lost"], list,
+                 2 * doubtful > n ? "; most frames: is the input's up axis (--up) and the subject right?" : "");
+    }
     if (!a->quiet) {
       std::printf("labelled %d frames (%ld points: %ld labelled, %ld left unlabelled): %.2f ms per frame tracking, "
                   "%.2f s in %d start%s, mean fit %.1f mm\n",
@@ -361,7 +427,7 @@ void AddLabelCommand(CLI::App& app) {
         std::printf("against %s: precision %.4f recall %.4f F1 %.4f\n", in.truth_from.c_str(), score.precision(),
                     score.recall(), score.f1());
       }
-      std::printf("wrote %s/labels.csv, markers.csv, markers.c3d%s, summary.json\n", a->out.c_str(),
+      std::printf("wrote %s/labels.csv, markers.csv, markers.c3d, frames.csv%s, summary.json\n", a->out.c_str(),
                   in.write_points ? ", points.csv" : "");
     }
   });
