@@ -10,6 +10,7 @@
 #include "swarmcap/camera/calibration_check.h"
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/synth/synthesize.h"
+#include "swarmcap/synth/clutter.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 #include "swarmcap/util/text.h"
@@ -381,25 +382,8 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
         ++(labelled ? summary.marker_detections : summary.ghost_detections);
       }
       const int num_fp = rng.Poisson(fp_mean);
-      for (int k = 0; k < num_fp; ++k) {
-        Eigen::Vector2d px;
-        if (options.clutter == "body" && !true_proj.empty()) {
-          const Eigen::Vector2d& c = true_proj[rng.UniformInt(true_proj.size())];
-          px = c + options.clutter_sigma_px * Eigen::Vector2d(rng.Normal(), rng.Normal());
-          px.x() = std::clamp(px.x(), 0.0, static_cast<double>(cam.width));
-          px.y() = std::clamp(px.y(), 0.0, static_cast<double>(cam.height));
-        } else {
-          px = Eigen::Vector2d(rng.Uniform(0.0, cam.width), rng.Uniform(0.0, cam.height));
-        }
-        pts.push_back(px);
-        who.push_back(-1);
-        ++summary.false_detections;
-      }
-      for (size_t i = pts.size(); i > 1; --i) {
-        const size_t j = rng.UniformInt(i);
-        std::swap(pts[i - 1], pts[j]);
-        std::swap(who[i - 1], who[j]);
-      }
+      AddClutterAndShuffle(cam, options.clutter, options.clutter_sigma_px, true_proj, num_fp, &rng, &pts, &who);
+      summary.false_detections += num_fp;
       // Crowding of the labelled markers' projections (the 2-D labelling's ambiguity).
       for (size_t a = 0; a < true_proj.size(); ++a) {
         double best = std::numeric_limits<double>::infinity();

@@ -17,6 +17,7 @@
 #include "swarmcap/optim/marker_fit.h"
 #include "swarmcap/synth/procedural.h"
 #include "swarmcap/synth/resample.h"
+#include "swarmcap/synth/clutter.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 #include "swarmcap/util/text.h"
@@ -303,26 +304,8 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
         ++summary.true_detections;
       }
       const int num_fp = rng.Poisson(fp_mean);
-      for (int k = 0; k < num_fp; ++k) {
-        Eigen::Vector2d px;
-        if (options.clutter == "body" && !true_proj.empty()) {
-          const Eigen::Vector2d& c = true_proj[rng.UniformInt(true_proj.size())];
-          px = c + options.clutter_sigma_px * Eigen::Vector2d(rng.Normal(), rng.Normal());
-          px.x() = std::clamp(px.x(), 0.0, static_cast<double>(cam.width));
-          px.y() = std::clamp(px.y(), 0.0, static_cast<double>(cam.height));
-        } else {
-          px = Eigen::Vector2d(rng.Uniform(0.0, cam.width), rng.Uniform(0.0, cam.height));
-        }
-        pts.push_back(px);
-        who.push_back(-1);
-        ++summary.false_detections;
-      }
-      // Unlabelled: shuffle (Fisher-Yates).
-      for (size_t i = pts.size(); i > 1; --i) {
-        const size_t j = rng.UniformInt(i);
-        std::swap(pts[i - 1], pts[j]);
-        std::swap(who[i - 1], who[j]);
-      }
+      AddClutterAndShuffle(cam, options.clutter, options.clutter_sigma_px, true_proj, num_fp, &rng, &pts, &who);
+      summary.false_detections += num_fp;
       labels.labels[static_cast<size_t>(f) * num_views + v] = std::move(who);
       Eigen::Matrix2Xd& out = det.Mutable(f, v);
       out.resize(2, static_cast<Eigen::Index>(pts.size()));
