@@ -184,6 +184,12 @@ TEST(LabelCliTest, UsageAndInputErrors) {
   EXPECT_NE(r.out.find("'y'"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir + "/o6"));
   // A point_labels.csv that misses a row: exit 3.
+  // A frame number past a take's frames: refused before anything grows to it.
+  std::ofstream(dir + "/points.csv") << "frame,x,y,z\n0,0.1,0.2,0.3\n99999999,0.1,0.2,0.3\n";
+  r = RunCli("label --points " + dir + "/points.csv" + subj + " --out " + dir + "/o8");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("points.csv:3: field 'frame'"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir + "/o8"));
   std::ofstream(dir + "/points.csv") << "frame,x,y,z\n0,0.1,0.2,0.3\n0,0.1,0.2,0.4\n";
   std::ofstream(dir + "/point_labels.csv") << "row,marker\n0,LFHD\n";
   r = RunCli("label --points " + dir + "/points.csv" + subj + " --out " + dir + "/o7");

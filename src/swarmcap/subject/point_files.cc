@@ -2,13 +2,17 @@
 
 #include <fmt/core.h>
 
+#include "swarmcap/io/take.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
 
 namespace swarmcap {
 namespace {
 
-constexpr long kMaxFrames = 100'000'000;
+// The frames of a take (take.json's limit): a frame number is checked
+// before the per-frame lists grow to it, so a tiny file cannot ask for
+// gigabytes.
+constexpr long kMaxFrames = kMaxTakeFrames;
 
 // The data lines of a CSV whose header must be `header`.
 std::vector<std::string> DataLines(const std::string& path, const std::string& header, size_t columns,
