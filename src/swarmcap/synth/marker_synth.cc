@@ -10,7 +10,7 @@
 #include "swarmcap/camera/calibration_check.h"
 #include "swarmcap/camera/calibration_io.h"
 #include "swarmcap/synth/synthesize.h"
-#include "swarmcap/synth/clutter.h"
+#include "swarmcap/synth/detection_draws.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 #include "swarmcap/util/text.h"
@@ -348,33 +348,23 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
       std::vector<Eigen::Vector2d> true_proj;  // clean projections of the labelled markers in the image
       for (int i = 0; i < num_all; ++i) {
         // Every random number is drawn whatever happens (as synthesize.cc).
-        const bool detected = rng.Uniform() < options.detection_rate;
-        const Eigen::Vector3d d3(rng.Normal(), rng.Normal(), rng.Normal());
-        const Eigen::Vector2d d2(rng.Normal(), rng.Normal());
+        const MarkerDraws draws = DrawMarker(options.detection_rate, &rng);
         const bool labelled = i < num_markers;
-        Eigen::Vector3d x = world[f].col(i);
+        const Eigen::Vector3d x = world[f].col(i);
         if (!x.allFinite()) {  // a recorded gap: missed in every view
           if (labelled) ++summary.gap_misses;
           continue;
         }
-        Eigen::Vector2d clean;
-        if (labelled && proj[v].Project(x, &clean) && cam.InImage(clean)) {
+        Eigen::Vector2d clean, px;
+        bool clean_visible = false;
+        const DrawnDetection d =
+            DrawDetection(proj[v], cam, x, draws, noise_m, options.noise_px, &clean, &clean_visible, &px);
+        if (labelled && clean_visible) {
           true_proj.push_back(clean);
           ++visible[v];
         }
-        x += noise_m * d3;
-        Eigen::Vector2d px;
-        if (!proj[v].Project(x, &px)) {
-          ++summary.outside_image;
-          continue;
-        }
-        px += options.noise_px * d2;
-        if (!cam.InImage(px)) {
-          ++summary.outside_image;
-          continue;
-        }
-        if (!detected) {
-          ++summary.missed;
+        if (d != DrawnDetection::kDetected) {
+          ++(d == DrawnDetection::kMissed ? summary.missed : summary.outside_image);
           continue;
         }
         pts.push_back(px);

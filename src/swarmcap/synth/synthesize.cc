@@ -17,7 +17,7 @@
 #include "swarmcap/optim/marker_fit.h"
 #include "swarmcap/synth/procedural.h"
 #include "swarmcap/synth/resample.h"
-#include "swarmcap/synth/clutter.h"
+#include "swarmcap/synth/detection_draws.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 #include "swarmcap/util/text.h"
@@ -276,27 +276,14 @@ Take Synthesize(const SynthOptions& options, SynthSummary* summary_out) {
       std::vector<int> who;  // pts' markers
       std::vector<Eigen::Vector2d> true_proj;
       for (int m = 0; m < kNumMarkers; ++m) {
-        // Draw every random number whatever happens, so that one setting
-        // does not shift the streams of the others.
-        const bool detected = rng.Uniform() < options.detection_rate;
-        Eigen::Vector3d x = truth.positions[f].col(m);
-        const Eigen::Vector3d d3(rng.Normal(), rng.Normal(), rng.Normal());
-        const Eigen::Vector2d d2(rng.Normal(), rng.Normal());
-        Eigen::Vector2d clean;
-        if (proj[v].Project(x, &clean) && cam.InImage(clean)) true_proj.push_back(clean);
-        x += noise_m * d3;
-        Eigen::Vector2d px;
-        if (!proj[v].Project(x, &px)) {
-          ++summary.outside_image;
-          continue;
-        }
-        px += options.noise_px * d2;
-        if (!cam.InImage(px)) {
-          ++summary.outside_image;
-          continue;
-        }
-        if (!detected) {
-          ++summary.missed;
+        const MarkerDraws draws = DrawMarker(options.detection_rate, &rng);
+        Eigen::Vector2d clean, px;
+        bool clean_visible = false;
+        const DrawnDetection d = DrawDetection(proj[v], cam, truth.positions[f].col(m), draws, noise_m, options.noise_px,
+                                               &clean, &clean_visible, &px);
+        if (clean_visible) true_proj.push_back(clean);
+        if (d != DrawnDetection::kDetected) {
+          ++(d == DrawnDetection::kMissed ? summary.missed : summary.outside_image);
           continue;
         }
         pts.push_back(px);

@@ -1,9 +1,28 @@
-#include "swarmcap/synth/clutter.h"
+#include "swarmcap/synth/detection_draws.h"
 
 #include <algorithm>
 #include <utility>
 
 namespace swarmcap {
+
+MarkerDraws DrawMarker(double detection_rate, Rng* rng) {
+  Rng& rng_ = *rng;
+  MarkerDraws d;
+  d.detected = rng_.Uniform() < detection_rate;
+  d.d3 = Eigen::Vector3d(rng_.Normal(), rng_.Normal(), rng_.Normal());
+  d.d2 = Eigen::Vector2d(rng_.Normal(), rng_.Normal());
+  return d;
+}
+
+DrawnDetection DrawDetection(const CameraProjector& proj, const Camera& cam, const Eigen::Vector3d& x,
+                             const MarkerDraws& draws, double noise_m, double noise_px, Eigen::Vector2d* clean,
+                             bool* clean_visible, Eigen::Vector2d* px) {
+  *clean_visible = proj.Project(x, clean) && cam.InImage(*clean);
+  if (!proj.Project(x + noise_m * draws.d3, px)) return DrawnDetection::kOutsideImage;
+  *px += noise_px * draws.d2;
+  if (!cam.InImage(*px)) return DrawnDetection::kOutsideImage;
+  return draws.detected ? DrawnDetection::kDetected : DrawnDetection::kMissed;
+}
 
 void AddClutterAndShuffle(const Camera& cam, const std::string& clutter, double clutter_sigma_px,
                           const std::vector<Eigen::Vector2d>& near, int count, Rng* rng,
