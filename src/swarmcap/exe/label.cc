@@ -39,16 +39,9 @@ void ParseRange(const std::string& text, int lo, int hi, const std::string& what
   *begin = lo;
   *end = hi;
   if (text.empty()) return;
-  const size_t colon = text.find(':');
-  if (colon == std::string::npos) throw UsageError("--frames expects A:B, got " + QuoteInput(text));
-  SourceLocation where{"--frames", 0, ""};
-  try {
-    const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
-    if (!a.empty()) *begin = static_cast<int>(std::clamp<long>(ParseInt(a, where, "a frame number"), -1, 1L << 30));
-    if (!b.empty()) *end = static_cast<int>(std::clamp<long>(ParseInt(b, where, "a frame number"), -1, 1L << 30));
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--frames: ") + e.message());
-  }
+  const FrameRangeArg r = SplitFrameRangeArg(text);
+  if (r.begin) *begin = static_cast<int>(std::clamp<long>(*r.begin, -1, 1L << 30));
+  if (r.end) *end = static_cast<int>(std::clamp<long>(*r.end, -1, 1L << 30));
   if (*begin < lo || *end > hi || *end <= *begin) {
     throw UsageError(fmt::format("--frames {} is outside {} (its frames are {}..{}, end exclusive {})",
                                  QuoteInput(text), what, lo, hi - 1, hi));

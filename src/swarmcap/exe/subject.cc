@@ -35,17 +35,9 @@ void ParseFileFrames(const std::string& text, const C3dData& data, int* begin, i
   *begin = -1;
   *end = -1;
   if (text.empty()) return;
-  const size_t colon = text.find(':');
-  if (colon == std::string::npos) throw UsageError("--frames expects A:B, got " + QuoteInput(text));
-  SourceLocation where{"--frames", 0, ""};
-  try {
-    const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
-    *begin = a.empty() ? data.first_frame : static_cast<int>(std::clamp<long>(ParseInt(a, where, "a frame number"), -1, 1 << 30));
-    *end = b.empty() ? data.last_frame() + 1
-                     : static_cast<int>(std::clamp<long>(ParseInt(b, where, "a frame number"), -1, 1 << 30));
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--frames: ") + e.message());
-  }
+  const FrameRangeArg r = SplitFrameRangeArg(text);
+  *begin = r.begin ? static_cast<int>(std::clamp<long>(*r.begin, -1, 1 << 30)) : data.first_frame;
+  *end = r.end ? static_cast<int>(std::clamp<long>(*r.end, -1, 1 << 30)) : data.last_frame() + 1;
   if (*end <= *begin) throw UsageError("--frames A:B needs A < B, got " + QuoteInput(text));
 }
 

@@ -75,21 +75,14 @@ void ParseFrameRange(const std::string& text, int* begin, int* end) {
   *begin = 0;
   *end = -1;
   if (text.empty()) return;
-  const size_t colon = text.find(':');
-  if (colon == std::string::npos) throw UsageError("--frames expects A:B, got " + QuoteInput(text));
-  SourceLocation where{"--frames", 0, ""};
-  try {
-    const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
-    const long lb = a.empty() ? 0 : ParseInt(a, where, "a frame number");
-    const long le = b.empty() ? -1 : ParseInt(b, where, "a frame number");
-    if (lb < 0 || lb >= kMaxTakeFrames || le > kMaxTakeFrames || (!b.empty() && le < 0)) {
-      throw UsageError(fmt::format("--frames A:B needs 0 <= A < B <= {}, got {}", kMaxTakeFrames, QuoteInput(text)));
-    }
-    *begin = static_cast<int>(lb);
-    *end = static_cast<int>(le);
-  } catch (const InputError& e) {
-    throw UsageError(std::string("--frames: ") + e.message());
+  const FrameRangeArg r = SplitFrameRangeArg(text);
+  const long lb = r.begin.value_or(0);
+  const long le = r.end.value_or(-1);
+  if (lb < 0 || lb >= kMaxTakeFrames || le > kMaxTakeFrames || (r.end && le < 0)) {
+    throw UsageError(fmt::format("--frames A:B needs 0 <= A < B <= {}, got {}", kMaxTakeFrames, QuoteInput(text)));
   }
+  *begin = static_cast<int>(lb);
+  *end = static_cast<int>(le);
   if (*begin < 0 || (*end >= 0 && *end <= *begin)) {
     throw UsageError("--frames A:B needs 0 <= A < B, got " + QuoteInput(text));
   }

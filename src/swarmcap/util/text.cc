@@ -260,4 +260,19 @@ long ParseInt(std::string_view token, const SourceLocation& where, const char* w
   return v;
 }
 
+FrameRangeArg SplitFrameRangeArg(const std::string& text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) throw UsageError("--frames expects A:B, got " + QuoteInput(text));
+  const SourceLocation where{"--frames", 0, ""};
+  FrameRangeArg r;
+  try {
+    const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+    if (!a.empty()) r.begin = ParseInt(a, where, "a frame number");
+    if (!b.empty()) r.end = ParseInt(b, where, "a frame number");
+  } catch (const InputError& e) {
+    throw UsageError(std::string("--frames: ") + e.message());
+  }
+  return r;
+}
+
 }  // namespace swarmcap

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -84,5 +85,14 @@ double ParseDouble(std::string_view token, const SourceLocation& where,
                    const char* what = "a number", bool allow_nonfinite = false);
 long ParseInt(std::string_view token, const SourceLocation& where,
               const char* what = "an integer");
+
+// The two sides of a `--frames A:B` argument, each an integer or empty
+// (nullopt). UsageError "--frames expects A:B, got ..." without a ':', and
+// "--frames: expected a frame number, got ..." for a side that is not an
+// integer. The caller checks the range.
+struct FrameRangeArg {
+  std::optional<long> begin, end;
+};
+FrameRangeArg SplitFrameRangeArg(const std::string& text);
 
 }  // namespace swarmcap

@@ -126,3 +126,28 @@ TEST(ReadFileToString, DropsAUtf8BomAndNamesAUtf16One) {
 
 }  // namespace
 }  // namespace swarmcap
+
+namespace swarmcap {
+namespace {
+
+TEST(SplitFrameRangeArg, SidesAreIntegersOrEmpty) {
+  FrameRangeArg r = SplitFrameRangeArg("3:10");
+  EXPECT_EQ(r.begin, 3);
+  EXPECT_EQ(r.end, 10);
+  r = SplitFrameRangeArg(":7");
+  EXPECT_FALSE(r.begin);
+  EXPECT_EQ(r.end, 7);
+  r = SplitFrameRangeArg("-2:");
+  EXPECT_EQ(r.begin, -2);
+  EXPECT_FALSE(r.end);
+  EXPECT_THROW(SplitFrameRangeArg("5"), UsageError);
+  try {
+    SplitFrameRangeArg("1:x");
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), "--frames: expected a frame number, got 'x'");
+  }
+}
+
+}  // namespace
+}  // namespace swarmcap
