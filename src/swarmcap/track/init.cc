@@ -180,7 +180,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
 
   // Where the subject stands: the frame's detections as the tracker holds them.
   tracker.SetFrame(detections, frame);
-  const std::vector<TriangulatedPoint> points = TriangulateDetections(tracker.observations(), ao.triangulation);
+  const std::vector<TriangulatedPoint> points = tracker.frame_points();
   out.triangulated_points = static_cast<int>(points.size());
   Eigen::VectorXd rest = model.RestPose();
   BodyData data(model);
@@ -220,7 +220,6 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(points.size()));
   for (size_t i = 0; i < points.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = points[i].position;
   if (ao.point_prior_weight > 0.0 && !points.empty()) search.SetPointPrior(pts, ao.point_prior_scale_m, ao.point_prior_weight);
-  tracker.SetFrame(detections, frame);
   Eigen::VectorXd best_q;
   double best_cost = 0.0;
   std::vector<std::pair<double, Eigen::VectorXd>> eligible;  // (cost, pose) of every hypothesis

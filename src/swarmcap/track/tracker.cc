@@ -398,12 +398,21 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   }
   SWARMCAP_CHECK(frame >= 0 && frame < detections.num_frames());
   obs_.SetFrame(detections, frame);
+  frame_points_ready_ = false;
   if (options_.point_prior_weight > 0.0) {
-    const std::vector<TriangulatedPoint> pts = TriangulateDetections(obs_, options_.auto_init.triangulation);
+    const std::vector<TriangulatedPoint>& pts = frame_points();
     Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
     for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i].position;
     SetPointPrior(m, options_.point_prior_scale_m, options_.point_prior_weight);
   }
+}
+
+const std::vector<TriangulatedPoint>& Tracker::frame_points() {
+  if (!frame_points_ready_) {
+    frame_points_ = TriangulateDetections(obs_, options_.auto_init.triangulation);
+    frame_points_ready_ = true;
+  }
+  return frame_points_;
 }
 
 double Tracker::Cost(const Eigen::VectorXd& q) {

@@ -339,6 +339,10 @@ class Tracker {
   // right one; this term tells them apart. weight <= 0 or no point: off.
   void SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight);
   int prior_points() const { return static_cast<int>(prior_points_.cols()); }
+  // The current frame's triangulated points (TriangulateDetections on
+  // observations() with options().auto_init.triangulation): the point
+  // prior's when it is on (made by SetFrame), else made on the first call.
+  const std::vector<TriangulatedPoint>& frame_points();
 
   // The detection noise (px per axis) the following frames are searched
   // with: options() becomes NoiseScaledOptions(base_options(), noise_px,
@@ -395,6 +399,8 @@ class Tracker {
   FrameObservations obs_;
   std::vector<std::unique_ptr<StageEvaluator>> evaluators_;  // one per thread
   std::unique_ptr<BodyData> refine_data_;
+  std::vector<TriangulatedPoint> frame_points_;
+  bool frame_points_ready_ = false;  // frame_points_ are the current frame's
   Eigen::Matrix3Xd prior_points_;
   std::vector<double> prior_soa_;  // prior_points_ by axis
   double prior_inv_scale2_ = 0.0;
