@@ -648,6 +648,29 @@ TEST(CliMessages, SuspiciousDetectionsWarnAndAreCounted) {
   fs::remove_all(fit);
 }
 
+// Issue 12's two-camera case: with views that triangulate no point, --init auto
+// cannot label a start and tracks far from the body; the user is told, twice.
+TEST(CliMessages, InitAutoWithoutTriangulatedPointsWarns) {
+  const std::string take = Tmp("two_views"), out = Tmp("two_views_out");
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.4 --views 0,8 --out " + take).code, 0);
+  const Result r = RunCliStderr("track --quiet --take " + take + " --init auto --out " + out +
+                                " --particles 10 --iterations 3 --head-particles 5 --head-iterations 3");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(Has(r, "--init auto: the first frame gave 0 triangulated points, too few to label")) << r.out;
+  EXPECT_TRUE(Has(r, "frames not tracked with confidence")) << r.out;
+  const auto s = nlohmann::json::parse(Get(out + "/summary.json"));
+  EXPECT_EQ(s["init"]["triangulated_points"].get<int>(), 0) << s["init"].dump();
+  // The four-view take labels its start: no such warning.
+  const std::string out4 = Tmp("four_views_out");
+  const Result r4 = RunCliStderr("track --quiet --take " + ShortTake() + " --init auto --out " + out4 +
+                                 " --particles 10 --iterations 3 --head-particles 5 --head-iterations 3");
+  ASSERT_EQ(r4.code, 0) << r4.out;
+  EXPECT_FALSE(Has(r4, "too few to label")) << r4.out;
+  fs::remove_all(take);
+  fs::remove_all(out);
+  fs::remove_all(out4);
+}
+
 TEST(Cli, InfoOnCalibrationsChecksUnitsAndFolders) {
   // A millimetre TOML is recognised by its scale; --calibration-units m keeps metres with a warning.
   const std::string dir = Tmp("calib_mm");

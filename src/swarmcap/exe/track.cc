@@ -45,6 +45,15 @@ void WarnAboutQuality(const TrackReport& r) {
                  count["lost"] + count["recovered"] + count["uncertain"], r.result.frames.size(), text.c_str());
   }
   const InitResult& init = r.result.init;
+  if (init.mode == "auto" && init.labellings == 0) {
+    // No labelled start: too few points triangulated (views that do not overlap, a calibration in the wrong
+    // units, heavy noise), so the start is a heading search around a guessed root.
+    std::fprintf(stderr,
+                 "swarmcap: warning: --init auto: the first frame gave %d triangulated points, too few to label, so the "
+                 "start pose is a search around a guessed position; check the calibration and the views, or use "
+                 "--init truth\n",
+                 init.triangulated_points);
+  }
   if (init.mode == "auto" && init.ambiguous) {
     std::fprintf(stderr,
                  "swarmcap: warning: --init auto: two labellings score alike (cost ratio %.3f, poses %.0f mm apart: "
