@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -163,6 +164,75 @@ TEST(LabelCliTest, LabelsAC3dAndWritesWhatOtherToolsRead) {
   const auto refused = RunCli("label --c3d " + c3d + " --subject " + dir + "/subject --out " + mine);
   EXPECT_EQ(refused.code, 2) << refused.out;
   EXPECT_FALSE(fs::exists(mine + "/labels.csv"));
+  fs::remove_all(dir);
+}
+
+// swarmcap eval --labels scores a labels.csv as label scores itself, per
+// marker too; --take finds the true labels by the rows; broken files exit 3
+// naming the file, line and field.
+TEST(LabelCliTest, EvalScoresLabelsAsLabelDoes) {
+  const std::string dir = FreshTempPath("label_cli_", "eval");
+  const std::string c3d = WriteRecording(dir);
+  ASSERT_EQ(RunCli("subject --c3d " + c3d + " --frames 101:201 --out " + dir + "/subject --quiet").code, 0);
+  const std::string out = dir + "/noisy";
+  ASSERT_EQ(RunCli("label --c3d " + c3d + " --subject " + dir +
+                   "/subject --detection-rate 0.9 --false-positives 40 --noise-mm 12 --out " + out + " --quiet")
+                .code,
+            0);
+  const nlohmann::json s = ReadJson(out + "/summary.json")["score"];
+  ASSERT_LT(s["f1"].get<double>(), 1.0);  // something to count
+  const auto r = RunCli("eval --labels " + out + "/labels.csv --true-labels " + out + "/point_labels.csv --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json e = nlohmann::json::parse(r.out)["labels"];
+  for (const char* k : {"precision", "recall", "f1"}) EXPECT_EQ(e[k].get<double>(), s[k].get<double>()) << k;
+  for (const char* k : {"true_positives", "false_positives", "false_negatives"}) {
+    EXPECT_EQ(e[k].get<long>(), s[k].get<long>()) << k;
+  }
+  EXPECT_EQ(e["per_marker"], s["per_marker"]);
+  long tp = 0;
+  for (const auto& [name, m] : e["per_marker"].items()) tp += m["true_positives"].get<long>();
+  EXPECT_EQ(tp, e["true_positives"].get<long>());
+  EXPECT_EQ(e["observations"].get<long>(), DataRows(out + "/points.csv"));
+  // The label folder as a take: points.csv's rows, point_labels.csv by default.
+  const auto t = RunCli("eval --take " + out + " --labels " + out + "/labels.csv");
+  ASSERT_EQ(t.code, 0) << t.out;
+  char f1[32];
+  std::snprintf(f1, sizeof f1, "F1 %.4f", s["f1"].get<double>());
+  EXPECT_NE(t.out.find(f1), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("worst markers"), std::string::npos) << t.out;
+  // A take with detections of another count: the rows say which file.
+  std::ofstream(out + "/detections.csv") << "frame,view,u,v\n0,0,1,2\n0,1,3,4\n";
+  std::ofstream(out + "/detection_labels.csv") << "row,marker\n1,LFHD\n0,\n";
+  std::ofstream(dir + "/two.csv") << "row,marker\n0,LFHD\n1,LFHD\n";
+  const auto d = RunCli("eval --take " + out + " --labels " + dir + "/two.csv --json");
+  ASSERT_EQ(d.code, 0) << d.out;
+  const nlohmann::json dj = nlohmann::json::parse(d.out)["labels"];
+  EXPECT_EQ(dj["true_positives"].get<long>(), 1);
+  EXPECT_EQ(dj["false_positives"].get<long>(), 1);
+  EXPECT_EQ(dj["precision"].get<double>(), 0.5);
+  EXPECT_EQ(dj["recall"].get<double>(), 1.0);
+  // --labels-of points: two rows do not cover points.csv.
+  auto bad = RunCli("eval --take " + out + " --labels-of points --labels " + dir + "/two.csv");
+  EXPECT_EQ(bad.code, 3) << bad.out;
+  EXPECT_NE(bad.out.find("two.csv: field 'row'"), std::string::npos) << bad.out;
+  // Broken label files: exit 3, file:line: field.
+  std::ofstream(dir + "/dup.csv") << "row,marker\n0,LFHD\n0,LFHD\n";
+  bad = RunCli("eval --labels " + dir + "/dup.csv --true-labels " + out + "/detection_labels.csv");
+  EXPECT_EQ(bad.code, 3) << bad.out;
+  EXPECT_NE(bad.out.find("dup.csv:3: field 'row': row 0 is labelled twice"), std::string::npos) << bad.out;
+  std::ofstream(dir + "/far.csv") << "row,marker\n0,LFHD\n7,LFHD\n";
+  bad = RunCli("eval --labels " + dir + "/far.csv --true-labels " + out + "/detection_labels.csv");
+  EXPECT_EQ(bad.code, 3) << bad.out;
+  EXPECT_NE(bad.out.find("far.csv:3: field 'row': row 7 is outside"), std::string::npos) << bad.out;
+  std::ofstream(dir + "/cols.csv") << "row,marker,score\n0,LFHD,1\n";
+  bad = RunCli("eval --labels " + dir + "/cols.csv --true-labels " + out + "/detection_labels.csv");
+  EXPECT_EQ(bad.code, 3) << bad.out;
+  EXPECT_NE(bad.out.find("cols.csv:1: field 'header'"), std::string::npos) << bad.out;
+  // Usage: nothing to score, labels without truth, --labels-of without a take.
+  EXPECT_EQ(RunCli("eval --json").code, 2);
+  EXPECT_EQ(RunCli("eval --labels " + dir + "/two.csv").code, 2);
+  EXPECT_EQ(RunCli("eval --labels " + dir + "/two.csv --true-labels " + dir + "/two.csv --labels-of points").code, 2);
+  EXPECT_EQ(RunCli("eval --take " + out + " --labels " + dir + "/two.csv --labels-of pixels").code, 2);
   fs::remove_all(dir);
 }
 

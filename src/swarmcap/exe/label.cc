@@ -14,6 +14,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "swarmcap/eval/label_score.h"
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/exe/pipeline.h"
 #include "swarmcap/io/c3d.h"
@@ -151,7 +152,7 @@ Input FromPoints(const LabelArgs& a, const Subject& subject) {
   }
   std::vector<std::string> label;
   if (!truth.empty()) {
-    label = ReadPointLabelsCsv(truth, rows.num_rows);
+    label = ReadRowLabelsCsv(truth, rows.num_rows, "points.csv");
     in.has_truth = true;
     in.truth_from = truth;
   }
@@ -295,7 +296,14 @@ void AddLabelCommand(CLI::App& app) {
     const auto t0 = std::chrono::steady_clock::now();
     const PointLabelling result = LabelPoints(subject, world, options);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const LabelScore score = ScoreLabels(result.labels, in.truth);
+    std::vector<std::string> names;
+    for (const SubjectMarker& m : subject.markers) names.push_back(m.label);
+    LabelScorer scorer(names);
+    for (int i = 0; i < n; ++i) {
+      for (size_t k = 0; k < in.points[i].size(); ++k) scorer.Add(result.labels[i][k], in.truth[i][k]);
+    }
+    const LabelEvalResult scored = scorer.Result();
+    const LabelScore& score = scored.total;
 
     // labels.csv (and the points it numbers, when they are not the input's).
     std::vector<std::string> label_of_row(in.num_rows);
@@ -395,7 +403,8 @@ void AddLabelCommand(CLI::App& app) {
                     {"true_positives", score.true_positives},
                     {"false_positives", score.false_positives},
                     {"false_negatives", score.false_negatives},
-                    {"labels_not_in_subject", in.unknown_labels}};
+                    {"labels_not_in_subject", in.unknown_labels},
+                    {"per_marker", LabelEvalToJson(scored)["per_marker"]}};
     }
     WriteFileAtomically(out.Path("summary.json"), j.dump(2) + "\n");
     out.Commit();

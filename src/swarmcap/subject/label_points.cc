@@ -833,37 +833,6 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
   return out;
 }
 
-double LabelScore::precision() const {
-  const long d = true_positives + false_positives;
-  return d == 0 ? 1.0 : static_cast<double>(true_positives) / d;
-}
-double LabelScore::recall() const {
-  const long d = true_positives + false_negatives;
-  return d == 0 ? 1.0 : static_cast<double>(true_positives) / d;
-}
-double LabelScore::f1() const {
-  const double p = precision(), r = recall();
-  return p + r == 0 ? 0.0 : 2 * p * r / (p + r);
-}
-
-LabelScore ScoreLabels(const std::vector<std::vector<int>>& estimated, const std::vector<std::vector<int>>& truth) {
-  SWARMCAP_CHECK(estimated.size() == truth.size());
-  LabelScore s;
-  for (size_t f = 0; f < truth.size(); ++f) {
-    SWARMCAP_CHECK(estimated[f].size() == truth[f].size());
-    for (size_t p = 0; p < truth[f].size(); ++p) {
-      const int e = estimated[f][p], t = truth[f][p];
-      if (e >= 0 && e == t) {
-        ++s.true_positives;
-      } else {
-        if (e >= 0) ++s.false_positives;
-        if (t >= 0) ++s.false_negatives;
-      }
-    }
-  }
-  return s;
-}
-
 bool PointPerturbation::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
     if (error) *error = m;

@@ -67,18 +67,7 @@ struct PointLabelling {
 PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector<Eigen::Vector3d>>& points,
                            const PointLabelOptions& options = {});
 
-// Labelling precision, recall and F1 over points against the true labels
-// (same layout; -1 = a ghost): precision = correct labels / labels given,
-// recall = correct labels / truly labelled points; a point given the wrong
-// marker counts as a false positive and, if it had a label, a false
-// negative too.
-struct LabelScore {
-  long true_positives = 0, false_positives = 0, false_negatives = 0;
-  double precision() const;
-  double recall() const;
-  double f1() const;
-};
-LabelScore ScoreLabels(const std::vector<std::vector<int>>& estimated, const std::vector<std::vector<int>>& truth);
+// Its labels are scored by eval/label_score.h (ScoreLabels).
 
 // The paper's degradations applied to 3-D points, for measuring a labeller:
 // each truly labelled point kept with probability `detection_rate`,

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "swarmcap/eval/label_score.h"
 #include "swarmcap/util/error.h"
 #include "tests/testing.h"
 
@@ -66,12 +67,7 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
   EXPECT_GT(score.f1(), 0.999) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
 }
 
-TEST(LabelPointsTest, ScoreCountsWrongLabelsBothWays) {
-  const LabelScore s = ScoreLabels({{0, 1, -1, 2}}, {{0, 2, 3, -1}});
-  EXPECT_EQ(s.true_positives, 1);
-  EXPECT_EQ(s.false_positives, 2);  // point 1 (wrong marker), point 3 (a ghost labelled)
-  EXPECT_EQ(s.false_negatives, 2);  // point 1, point 2 (missed)
-  EXPECT_NEAR(s.f1(), 1.0 / 3.0, 1e-12);
+TEST(LabelPointsTest, RejectsBadOptions) {
   EXPECT_THROW(LabelPoints(SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "x"), {}, {-1.0, 4, 12}),
                UsageError);
 }

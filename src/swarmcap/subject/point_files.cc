@@ -62,29 +62,6 @@ PointRows ReadPointsCsv(const std::string& path) {
   return out;
 }
 
-std::vector<std::string> ReadPointLabelsCsv(const std::string& path, long num_rows) {
-  std::vector<std::vector<std::string_view>> fields;
-  std::vector<int> line_no;
-  const std::vector<std::string> keep = DataLines(path, "row,marker", 2, &fields, &line_no);
-  std::vector<std::string> label(num_rows);
-  std::vector<int> seen(num_rows, 0);
-  for (size_t i = 0; i < fields.size(); ++i) {
-    const long row = ParseInt(Trim(fields[i][0]), {path, line_no[i], "row"}, "a data row of points.csv (integer >= 0)");
-    if (row < 0 || row >= num_rows) {
-      throw InputError(path, line_no[i], "row", fmt::format("row {} is outside points.csv's {} rows", row, num_rows));
-    }
-    if (seen[row]) {
-      throw InputError(path, line_no[i], "row", fmt::format("row {} is labelled twice (first on line {})", row, seen[row]));
-    }
-    seen[row] = line_no[i];
-    label[row] = std::string(Trim(fields[i][1]));
-  }
-  for (long r = 0; r < num_rows; ++r) {
-    if (!seen[r]) throw InputError(path, 0, "row", fmt::format("points.csv has {} rows but row {} has no label", num_rows, r));
-  }
-  return label;
-}
-
 std::string PointLabelsCsv(const std::vector<std::string>& label_of_row) {
   std::string out = "row,marker\n";
   for (size_t r = 0; r < label_of_row.size(); ++r) out += fmt::format("{},{}\n", r, label_of_row[r]);

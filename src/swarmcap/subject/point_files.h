@@ -24,9 +24,8 @@ struct PointRows {
 // Throws InputError naming the file, line and field.
 PointRows ReadPointsCsv(const std::string& path);
 
-// The labels of every row of `rows` (as names; "" = ghost / unlabelled).
-// Every row must be labelled once. Throws InputError.
-std::vector<std::string> ReadPointLabelsCsv(const std::string& path, long num_rows);
+// (point_labels.csv and labels.csv are read by eval/label_score.h's
+// ReadRowLabelsCsv.)
 
 // `row,marker` text for every row (label "" = ghost).
 std::string PointLabelsCsv(const std::vector<std::string>& label_of_row);
