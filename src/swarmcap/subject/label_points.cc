@@ -524,6 +524,63 @@ std::vector<int> AssignMinCost(const std::vector<double>& cost, int rows, int co
   return col_of_row;
 }
 
+void KeepOlderTracks(const std::vector<std::vector<Eigen::Vector3d>>& points, double link_m, double duplicate_m,
+                     std::vector<std::vector<int>>* labels) {
+  const int num_frames = static_cast<int>(points.size());
+  std::vector<std::vector<int>> prev_of(num_frames), next_of(num_frames), born(num_frames);
+  for (int f = 0; f < num_frames; ++f) {
+    prev_of[f].assign(points[f].size(), -1);
+    next_of[f].assign(points[f].size(), -1);
+    born[f].assign(points[f].size(), f);
+  }
+  for (int f = 0; f + 1 < num_frames; ++f) {
+    const std::vector<Eigen::Vector3d>& a = points[f];
+    const std::vector<Eigen::Vector3d>& b = points[f + 1];
+    if (a.empty() || b.empty()) continue;
+    std::vector<Eigen::Vector3d> pred(a.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+      pred[i] = prev_of[f][i] >= 0 ? Eigen::Vector3d(2.0 * a[i] - points[f - 1][prev_of[f][i]]) : a[i];
+    }
+    auto nearest = [](const Eigen::Vector3d& x, const std::vector<Eigen::Vector3d>& set, double* d2) {
+      int best = -1;
+      *d2 = std::numeric_limits<double>::infinity();
+      for (size_t k = 0; k < set.size(); ++k) {
+        const double d = (set[k] - x).squaredNorm();
+        if (d < *d2) *d2 = d, best = static_cast<int>(k);
+      }
+      return best;
+    };
+    for (size_t i = 0; i < a.size(); ++i) {
+      double d2;
+      const int j = nearest(pred[i], b, &d2);
+      if (j < 0 || d2 > link_m * link_m) continue;
+      double back;
+      if (nearest(b[j], pred, &back) != static_cast<int>(i)) continue;
+      next_of[f][i] = j;
+      prev_of[f + 1][j] = static_cast<int>(i);
+      born[f + 1][j] = born[f][i];
+    }
+  }
+  for (int f = 1; f < num_frames; ++f) {
+    std::vector<int>& now = (*labels)[f];
+    const std::vector<int>& before = (*labels)[f - 1];
+    for (size_t i = 0; i < before.size(); ++i) {
+      const int m = before[i];
+      if (m < 0) continue;
+      const int a = next_of[f - 1][i];  // the track m was on, going on
+      if (a < 0 || now[a] >= 0) continue;
+      int b = -1;
+      for (size_t k = 0; k < now.size(); ++k) {
+        if (now[k] == m) b = static_cast<int>(k);
+      }
+      if (b < 0 || born[f][b] <= born[f][a]) continue;
+      if ((points[f][a] - points[f][b]).norm() > duplicate_m) continue;
+      now[a] = m;
+      now[b] = -1;
+    }
+  }
+}
+
 bool PointLabelOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
     if (error) *error = m;
@@ -830,6 +887,11 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
     }
   }
   out.noise_mm = 1000.0 * std::sqrt(noise_var);
+  // Duplicates: only where the noise lets the points be linked frame to
+  // frame far more tightly than the duplicates lie apart (on the noisy
+  // takes, 10 mm, the links go wrong and the rule cost up to 0.001 F1).
+  constexpr double kLinkM = 0.015, kDuplicateM = 0.03;
+  if (4.0 * std::sqrt(3.0 * noise_var) < 0.5 * kLinkM) KeepOlderTracks(points, kLinkM, kDuplicateM, &out.labels);
   return out;
 }
 

@@ -29,7 +29,9 @@
 //  5. Residuals, innovations and the noise estimate (robust, from the
 //     second differences of the labelled trajectories) are updated.
 // Lost (fewer than a third of the markers labelled for 10 frames): start
-// again.
+// again. Last, over the whole take: a marker whose label leaves its point's
+// track for a younger duplicate beside it is given back the older track
+// (KeepOlderTracks).
 #pragma once
 
 #include <cstdint>
@@ -89,6 +91,22 @@ struct PointPerturbation {
 // point it came from, -1 for an added ghost.
 void PerturbPoints(const PointPerturbation& options, int num_markers, std::vector<std::vector<Eigen::Vector3d>>* points,
                    std::vector<std::vector<int>>* truth, std::vector<std::vector<int>>* source = nullptr);
+
+// A marker's point seen twice: the systems sometimes reconstruct one
+// marker as two points a few mm apart (the Plug-in Gait walk's right heel:
+// a second point appears at frame 19 and follows it within 1-23 mm, as
+// rigid with the foot's other markers as the labelled one: 2.3 mm sd of
+// the distance to RTOE against 2.4), and which of the two a frame's
+// assignment takes is a coin toss. The points are linked into tracks
+// (mutual nearest neighbours of the constant-velocity predictions, frame
+// to frame, within `link_m`); where a marker's label leaves a track that
+// goes on, unlabelled, for a track born later within `duplicate_m` of it,
+// the label stays on the older track (frame by frame, so for as long as
+// both go on). labels[f][p] as PointLabelling::labels. LabelPoints runs it
+// (15 mm, 30 mm) when its noise estimate is small enough for the links
+// (4 sqrt(3) sigma < 7.5 mm).
+void KeepOlderTracks(const std::vector<std::vector<Eigen::Vector3d>>& points, double link_m, double duplicate_m,
+                     std::vector<std::vector<int>>* labels);
 
 // Minimum-cost assignment of each row to a distinct column (rows <= cols),
 // cost[r * cols + c]. Returns the column of every row. (Hungarian method

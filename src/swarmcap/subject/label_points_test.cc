@@ -67,6 +67,44 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
   EXPECT_GT(score.f1(), 0.999) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
 }
 
+// Two markers moving; at frame 4 a second point appears 6 mm from marker 0
+// and the labels jump to it: the older track gets the label back, for as
+// long as it goes on. A far point, or an older track that ends, is left.
+TEST(LabelPointsTest, KeepOlderTracksGivesTheLabelBackToTheOlderTrack) {
+  std::vector<std::vector<Eigen::Vector3d>> points;
+  std::vector<std::vector<int>> labels;
+  for (int f = 0; f < 10; ++f) {
+    const Eigen::Vector3d a(0.01 * f, 1.0, 0.0), b(0.5, 1.0 - 0.005 * f, 0.2);
+    points.push_back({b, a});
+    labels.push_back({1, 0});
+    if (f >= 4) {
+      points.back().push_back(a + Eigen::Vector3d(0.004, 0.0045, 0.0));  // the duplicate, last
+      labels.back() = {1, -1, 0};                                          // taken for marker 0
+    }
+  }
+  std::vector<std::vector<int>> fixed = labels;
+  KeepOlderTracks(points, 0.015, 0.03, &fixed);
+  for (int f = 0; f < 10; ++f) {
+    EXPECT_EQ(fixed[f][0], 1) << f;
+    EXPECT_EQ(fixed[f][1], 0) << f;
+    if (f >= 4) EXPECT_EQ(fixed[f][2], -1) << f;
+  }
+  // Farther than duplicate_m: two markers' business, left as it is.
+  fixed = labels;
+  KeepOlderTracks(points, 0.015, 0.005, &fixed);
+  EXPECT_EQ(fixed, labels);
+  // The older track ends where the younger begins: nothing to give back.
+  std::vector<std::vector<Eigen::Vector3d>> ended = points;
+  std::vector<std::vector<int>> ended_labels = labels;
+  for (int f = 4; f < 10; ++f) {
+    ended[f].erase(ended[f].begin() + 1);
+    ended_labels[f] = {1, 0};
+  }
+  fixed = ended_labels;
+  KeepOlderTracks(ended, 0.015, 0.03, &fixed);
+  EXPECT_EQ(fixed, ended_labels);
+}
+
 TEST(LabelPointsTest, RejectsBadOptions) {
   EXPECT_THROW(LabelPoints(SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "x"), {}, {-1.0, 4, 12}),
                UsageError);
