@@ -1,10 +1,12 @@
 #include "swarmcap/body/body_model.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
 
 #include <Eigen/SVD>
+#include <fmt/format.h>
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/rotation.h"
@@ -226,6 +228,11 @@ BodyModel BodyModel::Build(const Skeleton& skeleton, const JointMapping& mapping
     model.post_[k] = a.transpose();
   }
   // Markers: fixed points in the carrying joint's frame.
+  model.marker_joint_.assign(kNumMarkers, 0);
+  model.marker_point_.assign(kNumMarkers, Eigen::Vector3d::Zero());
+  model.euler_marker_point_.assign(kNumMarkers, Eigen::Vector3d::Zero());
+  model.marker_names_.assign(kMarkerNames.begin(), kMarkerNames.end());
+  model.builtin_markers_ = true;
   for (int m = 0; m < kNumMarkers; ++m) {
     const std::string key(MarkerMappingKey(m));
     const int e = skeleton.FindJoint(mapping.source.at(key));
@@ -327,6 +334,48 @@ BodyModel BodyModel::WithLimits(const JointLimits& limits) const {
   BodyModel copy = *this;
   copy.limits_ = limits;
   return copy;
+}
+
+BodyModel BodyModel::WithMarkers(const std::vector<BodyMarker>& markers) const {
+  const int n = static_cast<int>(markers.size());
+  if (n < 1 || n > kMaxMarkers) {
+    throw InputError("", 0, "markers", fmt::format("a body model carries 1..{} markers, not {}", kMaxMarkers, n));
+  }
+  BodyModel copy = *this;
+  copy.builtin_markers_ = false;
+  copy.marker_names_.clear();
+  copy.marker_joint_.clear();
+  copy.marker_point_.clear();
+  copy.euler_marker_point_.clear();
+  for (const BodyMarker& m : markers) {
+    if (m.name.empty()) throw InputError("", 0, "markers", "a marker without a name");
+    if (std::find(copy.marker_names_.begin(), copy.marker_names_.end(), m.name) != copy.marker_names_.end()) {
+      throw InputError("", 0, "markers", fmt::format("marker '{}' is given twice", m.name));
+    }
+    if (m.joint < 0 || m.joint >= kNumModelJoints) {
+      throw InputError("", 0, "markers", fmt::format("marker '{}': joint {} is not a model joint", m.name, m.joint));
+    }
+    if (!m.point.allFinite()) throw InputError("", 0, "markers", fmt::format("marker '{}': a non-finite offset", m.name));
+    copy.marker_names_.push_back(m.name);
+    copy.marker_joint_.push_back(m.joint);
+    copy.euler_marker_point_.push_back(m.point);
+    copy.marker_point_.push_back(post_[m.joint].transpose() * m.point);  // the source joint's frame
+  }
+  for (BodyPartition& part : copy.partitions_) {
+    part.markers.clear();
+    for (int m = 0; m < n; ++m) {
+      if (part.moved_joint_mask & (1u << copy.marker_joint_[m])) part.markers.push_back(m);
+    }
+  }
+  copy.id_ = g_next_model_id.fetch_add(1);
+  return copy;
+}
+
+int BodyModel::FindMarker(std::string_view name) const {
+  for (size_t i = 0; i < marker_names_.size(); ++i) {
+    if (marker_names_[i] == name) return static_cast<int>(i);
+  }
+  return -1;
 }
 
 void BodyModel::Check(const BodyData& data) const {

@@ -117,6 +117,16 @@ struct BodyPartition {
   uint32_t moved_joint_mask = 0;  // bit k set for k in moved_joints
 };
 
+// A marker of a model built with other markers than the 19
+// (BodyModel::WithMarkers): its name, the model joint that carries it and
+// its position in that joint's Euler frame (the frame of
+// BodyData::joint_rotation), metres.
+struct BodyMarker {
+  std::string name;
+  int joint = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+};
+
 // A source joint held fixed inside the model.
 struct LockedJoint {
   std::string name;
@@ -138,6 +148,13 @@ class BodyModel {
 
   // A copy with other joint limits (the geometry, and so BodyData, is shared).
   BodyModel WithLimits(const JointLimits& limits) const;
+  // A copy that carries `markers` (1..kMaxMarkers of them, distinct
+  // non-empty names, joints in [0, kNumModelJoints)) instead of its
+  // markers: a calibrated subject's skin markers. The partitions' marker
+  // lists follow (marker -> joint -> partition); the skeleton, parameters
+  // and limits are kept. A new model: make its own BodyData. Throws
+  // InputError (field "markers") for a list that breaks those rules.
+  BodyModel WithMarkers(const std::vector<BodyMarker>& markers) const;
 
   // Asserts (SWARMCAP_CHECK) that `data` was made for this model.
   void Check(const BodyData& data) const;
@@ -164,6 +181,12 @@ class BodyModel {
   // (the next model joint, or the hand / toe / head-top marker).
   const Eigen::Vector3d& bone(int joint) const { return bone_[joint]; }
 
+  // The markers: the 19 of markers.h (builtin_markers()), or those given
+  // to WithMarkers, in that order.
+  int num_markers() const { return static_cast<int>(marker_joint_.size()); }
+  bool builtin_markers() const { return builtin_markers_; }
+  const std::vector<std::string>& marker_names() const { return marker_names_; }
+  int FindMarker(std::string_view name) const;  // -1 when unknown
   int marker_joint(int marker) const { return marker_joint_[marker]; }
   // The marker in its carrying joint's source frame.
   const Eigen::Vector3d& marker_point(int marker) const { return marker_point_[marker]; }
@@ -215,10 +238,12 @@ class BodyModel {
   std::array<Eigen::Matrix3d, kNumModelJoints> post_;
   std::array<Eigen::Matrix3d, kNumModelJoints> euler_pre_;
   std::array<Eigen::Vector3d, kNumModelJoints> euler_offset_;
-  std::array<Eigen::Vector3d, kNumMarkers> euler_marker_point_;
+  std::vector<Eigen::Vector3d> euler_marker_point_;
   std::array<uint32_t, kNumModelJoints> subtree_mask_{};
-  std::array<int, kNumMarkers> marker_joint_{};
-  std::array<Eigen::Vector3d, kNumMarkers> marker_point_;
+  std::vector<int> marker_joint_;
+  std::vector<Eigen::Vector3d> marker_point_;
+  std::vector<std::string> marker_names_;
+  bool builtin_markers_ = true;
   std::array<int, kNumBodyParams> param_joint_{};
   std::vector<std::string> param_names_;
   std::vector<BodyPartition> partitions_;
@@ -229,9 +254,10 @@ class BodyModel {
 };
 
 // Per-thread workspace of the kinematics: everything a forward pass
-// computes, fixed-size (no heap). Make one per thread per model.
+// computes, sized once for the model (no heap afterwards). Make one per
+// thread per model.
 struct BodyData {
-  explicit BodyData(const BodyModel& model) : model_id(model.id()) {}
+  explicit BodyData(const BodyModel& model) : markers(3, model.num_markers()), model_id(model.id()) {}
 
   // World frame of each model joint. The rotation is that of the joint's
   // Euler frame: its source joint's frame times A_k (ASF's C frame; the
@@ -242,8 +268,9 @@ struct BodyData {
   std::array<Eigen::Vector3d, kNumModelJoints> joint_origin;    // world position, metres
   // Column f: the world axis of Euler factor f of the joint (for Jacobians).
   std::array<Eigen::Matrix3d, kNumModelJoints> joint_axes;
-  // The 19 markers, world frame, metres.
-  Eigen::Matrix<double, 3, kNumMarkers> markers;
+  // The model's markers (BodyModel::num_markers(): the 19, or a subject's),
+  // world frame, metres.
+  Eigen::Matrix3Xd markers;
 
   int model_id = -1;
 };

@@ -37,6 +37,89 @@ std::vector<Skeleton> AllVariants() {
           testing::MrlLikeSkeleton()};
 }
 
+TEST(BodyModel, WithMarkersCarriesAnyNumberOfMarkersOnTheirJoints) {
+  const Skeleton s = BuiltinSkeleton();
+  const BodyModel model = BodyModel::Build(s, MapSkeleton(s), RestOptions());
+  EXPECT_TRUE(model.builtin_markers());
+  EXPECT_EQ(model.num_markers(), kNumMarkers);
+  EXPECT_EQ(model.marker_names()[kLKnee], "l_knee");
+  // 40 markers, on every joint in turn, each at its own offset.
+  std::vector<BodyMarker> markers;
+  for (int i = 0; i < 40; ++i) {
+    markers.push_back({"M" + std::to_string(i), i % kNumModelJoints,
+                       Eigen::Vector3d(0.01 * i, -0.02 + 0.001 * i, 0.05 - 0.002 * i)});
+  }
+  const BodyModel custom = model.WithMarkers(markers);
+  EXPECT_FALSE(custom.builtin_markers());
+  EXPECT_NE(custom.id(), model.id());
+  ASSERT_EQ(custom.num_markers(), 40);
+  EXPECT_EQ(custom.FindMarker("M17"), 17);
+  EXPECT_EQ(custom.FindMarker("l_knee"), -1);
+  // The marker is the carrying joint's frame applied to its offset.
+  BodyData data(custom);
+  EXPECT_EQ(data.markers.cols(), 40);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::VectorXd q = custom.RestPose();
+    for (int p = 0; p < kNumBodyParams; ++p) q[p] += u(rng);
+    ForwardKinematics(custom, q, &data);
+    for (int i = 0; i < 40; ++i) {
+      const int k = markers[i].joint;
+      EXPECT_EQ(custom.marker_joint(i), k);
+      const Eigen::Vector3d expected = data.joint_rotation[k] * markers[i].point + data.joint_origin[k];
+      EXPECT_LT((data.markers.col(i) - expected).norm(), 1e-12) << i;
+      // marker_point() is the same point in the source joint's frame.
+      const Eigen::Vector3d source = SourceJointRotation(custom, data, k) * custom.marker_point(i) + data.joint_origin[k];
+      EXPECT_LT((data.markers.col(i) - source).norm(), 1e-12) << i;
+    }
+    // The joints are the model's own: the same as the 19-marker model's.
+    BodyData builtin(model);
+    ForwardKinematics(model, q, &builtin);
+    for (int k = 0; k < kNumModelJoints; ++k) EXPECT_LT((builtin.joint_origin[k] - data.joint_origin[k]).norm(), 1e-15);
+  }
+  // Each partition lists the markers its joints move.
+  for (const BodyPartition& part : custom.partitions()) {
+    std::vector<int> expected;
+    for (int i = 0; i < 40; ++i) {
+      if (part.moved_joint_mask & (1u << markers[i].joint)) expected.push_back(i);
+    }
+    EXPECT_EQ(part.markers, expected) << part.name;
+  }
+  EXPECT_EQ(custom.partitions()[0].markers.size(), 40u);
+  // The Jacobian has a row triple per marker and matches central differences.
+  Eigen::VectorXd q = custom.RestPose();
+  for (int p = 3; p < kNumBodyParams; ++p) q[p] = 0.3 * std::sin(p);
+  ForwardKinematics(custom, q, &data);
+  Eigen::MatrixXd jac;
+  MarkerJacobian(custom, data, &jac);
+  ASSERT_EQ(jac.rows(), 120);
+  BodyData plus(custom), minus(custom);
+  for (int p = 0; p < kNumBodyParams; ++p) {
+    Eigen::VectorXd qp = q, qm = q;
+    qp[p] += 1e-6;
+    qm[p] -= 1e-6;
+    ForwardKinematics(custom, qp, &plus);
+    ForwardKinematics(custom, qm, &minus);
+    const Eigen::Matrix3Xd d = (plus.markers - minus.markers) / 2e-6;
+    for (int i = 0; i < 40; ++i) EXPECT_LT((jac.block<3, 1>(3 * i, p) - d.col(i)).norm(), 1e-6) << p << " " << i;
+  }
+}
+
+TEST(BodyModel, WithMarkersRejectsABadList) {
+  const Skeleton s = BuiltinSkeleton();
+  const BodyModel model = BodyModel::Build(s, MapSkeleton(s), RestOptions());
+  EXPECT_THROW(model.WithMarkers({}), InputError);
+  EXPECT_THROW(model.WithMarkers({{"A", 0, Eigen::Vector3d::Zero()}, {"A", 1, Eigen::Vector3d::Zero()}}), InputError);
+  EXPECT_THROW(model.WithMarkers({{"A", kNumModelJoints, Eigen::Vector3d::Zero()}}), InputError);
+  EXPECT_THROW(model.WithMarkers({{"", 0, Eigen::Vector3d::Zero()}}), InputError);
+  std::vector<BodyMarker> many(kMaxMarkers + 1);
+  for (int i = 0; i <= kMaxMarkers; ++i) many[i] = {"M" + std::to_string(i), 0, Eigen::Vector3d::Zero()};
+  EXPECT_THROW(model.WithMarkers(many), InputError);
+  many.pop_back();
+  EXPECT_EQ(model.WithMarkers(many).num_markers(), kMaxMarkers);
+}
+
 TEST(BodyModel, ParametersAndPartitionsAreLaidOutByStage) {
   const Skeleton s = BuiltinSkeleton();
   const BodyModel model = BodyModel::Build(s, MapSkeleton(s), RestOptions());

@@ -60,8 +60,14 @@ void JointLimits::Clamp(Eigen::Ref<Eigen::VectorXd> q) const {
 JointLimits AnatomicalLimits(const BodyModel& model) {
   BodyData data(model);
   ForwardKinematics(model, model.RestPose(), &data);
-  Eigen::Vector3d forward = (data.markers.col(kLToe) - data.markers.col(kLAnkle)) +
-                            (data.markers.col(kRToe) - data.markers.col(kRAnkle));
+  // Forward: along the feet (ankle to toe). A model with a subject's
+  // markers has no toe marker: its ankle bones (to the toe) say the same.
+  Eigen::Vector3d forward =
+      model.builtin_markers()
+          ? Eigen::Vector3d((data.markers.col(kLToe) - data.markers.col(kLAnkle)) +
+                            (data.markers.col(kRToe) - data.markers.col(kRAnkle)))
+          : Eigen::Vector3d(SourceJointRotation(model, data, kLAnkleJoint) * model.bone(kLAnkleJoint) +
+                            SourceJointRotation(model, data, kRAnkleJoint) * model.bone(kRAnkleJoint));
   forward.y() = 0.0;  // horizontal: Y is up
   if (forward.norm() < 1e-6) forward = Eigen::Vector3d::UnitZ();
   forward.normalize();

@@ -62,7 +62,8 @@ void ForwardKinematicsMask(const BodyModel& model, const Eigen::Ref<const Eigen:
   for (int k = 0; k < kNumModelJoints; ++k) {
     if (mask & (1u << k)) ComputeJoint<kAxes>(model, qd, k, data);
   }
-  for (int m = 0; m < kNumMarkers; ++m) {
+  const int num_markers = model.num_markers();
+  for (int m = 0; m < num_markers; ++m) {
     if (mask & (1u << model.marker_joint(m))) ComputeMarker(model, m, data);
   }
 }
@@ -75,7 +76,8 @@ void ForwardKinematics(const BodyModel& model, const Eigen::Ref<const Eigen::Vec
   SWARMCAP_CHECK(q.size() == kNumBodyParams);
   const double* qd = q.data();
   for (int k = 0; k < kNumModelJoints; ++k) ComputeJoint(model, qd, k, data);
-  for (int m = 0; m < kNumMarkers; ++m) ComputeMarker(model, m, data);
+  const int num_markers = model.num_markers();
+  for (int m = 0; m < num_markers; ++m) ComputeMarker(model, m, data);
 }
 
 void ForwardKinematicsPartition(const BodyModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -118,7 +120,11 @@ void PrepareRigidRoot(const BodyModel& model, const BodyData& base, uint32_t cha
     rigid->support_origin[i] = rt * (base.joint_origin[p] - o);
   }
   rigid->num_rigid = 0;
-  for (int m = 0; m < kNumMarkers; ++m) {
+  if (static_cast<int>(rigid->rigid_markers.size()) != model.num_markers()) {
+    rigid->rigid_markers.resize(model.num_markers());
+    rigid->local.resize(model.num_markers());
+  }
+  for (int m = 0; m < model.num_markers(); ++m) {
     if (chain_mask & (1u << model.marker_joint(m))) continue;
     const int i = rigid->num_rigid++;
     rigid->rigid_markers[i] = m;
@@ -143,7 +149,8 @@ void ForwardKinematicsRigidRoot(const BodyModel& model, const Eigen::Ref<const E
   for (int k = 1; k < kNumModelJoints; ++k) {
     if (chain & (1u << k)) ComputeJoint<false>(model, qd, k, data);
   }
-  for (int m = 0; m < kNumMarkers; ++m) {
+  const int num_markers = model.num_markers();
+  for (int m = 0; m < num_markers; ++m) {
     if (chain & (1u << model.marker_joint(m))) ComputeMarker(model, m, data);
   }
   for (int i = 0; i < rigid.num_rigid; ++i) {
@@ -153,11 +160,11 @@ void ForwardKinematicsRigidRoot(const BodyModel& model, const Eigen::Ref<const E
 
 void MarkerJacobian(const BodyModel& model, const BodyData& data, Eigen::MatrixXd* jac) {
   model.Check(data);
-  if (jac->rows() != 3 * kNumMarkers || jac->cols() != kNumBodyParams) {
-    jac->resize(3 * kNumMarkers, kNumBodyParams);
+  if (jac->rows() != 3 * model.num_markers() || jac->cols() != kNumBodyParams) {
+    jac->resize(3 * model.num_markers(), kNumBodyParams);
   }
   jac->setZero();
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < model.num_markers(); ++m) {
     const Eigen::Vector3d x = data.markers.col(m);
     jac->block<3, 3>(3 * m, 0).setIdentity();
     for (int j = model.marker_joint(m); j >= 0; j = model.parent(j)) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -52,9 +53,10 @@ struct RigidRoot {
   std::array<Eigen::Matrix3d, kNumModelJoints> support_rotation;
   std::array<Eigen::Vector3d, kNumModelJoints> support_origin;
   // The markers off the chain, in the root's frame.
+  // (Sized to the model's markers by the first PrepareRigidRoot.)
   int num_rigid = 0;
-  std::array<int, kNumMarkers> rigid_markers{};
-  std::array<Eigen::Vector3d, kNumMarkers> local;
+  std::vector<int> rigid_markers;
+  std::vector<Eigen::Vector3d> local;
 };
 // Fills *rigid from a full FK of the base pose.
 void PrepareRigidRoot(const BodyModel& model, const BodyData& base, uint32_t chain_mask, RigidRoot* rigid);
@@ -67,7 +69,7 @@ void PrepareRigidRoot(const BodyModel& model, const BodyData& base, uint32_t cha
 void ForwardKinematicsRigidRoot(const BodyModel& model, const Eigen::Ref<const Eigen::VectorXd>& q,
                                 const RigidRoot& rigid, BodyData* data);
 
-// d markers / d q at the pose of the last forward pass (3 kNumMarkers x
+// d markers / d q at the pose of the last forward pass (3 num_markers() x
 // kNumBodyParams; rows 3m..3m+2 are marker m's x, y, z). Analytic: each
 // Euler factor contributes axis x (marker - joint origin). *jac is resized
 // when its size differs.

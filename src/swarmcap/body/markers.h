@@ -10,6 +10,10 @@
 namespace swarmcap {
 
 inline constexpr int kNumMarkers = 19;
+// The most markers a body model carries (BodyModel::WithMarkers: a
+// calibrated subject's skin markers, 39-60 in practice); fixed-size scratch
+// of the likelihoods and the quality record is this large.
+inline constexpr int kMaxMarkers = 128;
 
 inline constexpr std::array<std::string_view, kNumMarkers> kMarkerNames = {
     "pelvis",     "neck",    "head_top", "l_shoulder", "l_elbow", "l_wrist", "l_hand",

@@ -13,11 +13,11 @@ namespace swarmcap {
 namespace {
 
 // frame -> index into the track; throws on a duplicate frame.
-std::map<int, int> IndexFrames(const MarkerTrack& track, const std::string& label) {
+std::map<int, int> IndexFrames(const MarkerTrack& track, const std::string& label, int num_markers) {
   SWARMCAP_CHECK(track.frames.size() == track.positions.size());
   std::map<int, int> index;
   for (int i = 0; i < track.size(); ++i) {
-    SWARMCAP_CHECK(track.positions[i].cols() == kNumMarkers);
+    SWARMCAP_CHECK(track.positions[i].cols() == num_markers);
     if (!index.emplace(track.frames[i], i).second) {
       throw InputError(label, 0, "frame",
                        fmt::format("frame {} appears more than once", track.frames[i]));
@@ -85,21 +85,22 @@ EvalAccumulator::EvalAccumulator(const EvalOptions& options) : options_(options)
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   r_.threshold_mm = options.threshold_mm;
-  r_.num_markers = kNumMarkers;
-  marker_sum_.assign(kNumMarkers, 0.0);
-  marker_count_.assign(kNumMarkers, 0);
+  r_.num_markers = options.marker_names.empty() ? kNumMarkers : static_cast<int>(options.marker_names.size());
+  marker_sum_.assign(r_.num_markers, 0.0);
+  marker_count_.assign(r_.num_markers, 0);
 }
 
 void EvalAccumulator::AddMissingInEstimate(int frame) { r_.missing_in_estimate.push_back(frame); }
 void EvalAccumulator::AddMissingInTruth(int frame) { r_.missing_in_truth.push_back(frame); }
 
 void EvalAccumulator::Add(int frame, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y) {
-  SWARMCAP_CHECK(x.cols() == kNumMarkers && y.cols() == kNumMarkers);
+  const int num_markers = r_.num_markers;
+  SWARMCAP_CHECK(x.cols() == num_markers && y.cols() == num_markers);
   SWARMCAP_CHECK(r_.per_frame.empty() || frame > r_.per_frame.back().frame);
   FrameEval fe;
   fe.frame = frame;
   double sum = 0, sum_matched = 0;
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < num_markers; ++m) {
     if (!x.col(m).allFinite()) continue;
     ++fe.num_truth;
     if (!y.col(m).allFinite()) continue;
@@ -161,8 +162,12 @@ EvalResult EvalAccumulator::Finish(int truth_frames, int estimate_frames) {
                                  truth_frames));
   }
   r.num_frames = static_cast<int>(r.per_frame.size());
-  r.marker_names.reserve(kNumMarkers);
-  for (int m = 0; m < kNumMarkers; ++m) r.marker_names.emplace_back(MarkerName(m));
+  if (options_.marker_names.empty()) {
+    r.marker_names.reserve(kNumMarkers);
+    for (int m = 0; m < kNumMarkers; ++m) r.marker_names.emplace_back(MarkerName(m));
+  } else {
+    r.marker_names = options_.marker_names;
+  }
   r.missing_estimates = r.truth_markers - r.estimated_markers;
 
   MeanStd(frame_means_, &r.mean_mm, &r.std_mm);
@@ -174,18 +179,21 @@ EvalResult EvalAccumulator::Finish(int truth_frames, int estimate_frames) {
       r.truth_markers > 0 ? 100.0 * static_cast<double>(r.matched_markers) / r.truth_markers : kEvalNaN;
   r.pooled.mmtp_mm = r.matched_markers > 0 ? matched_sum_ / r.matched_markers : kEvalNaN;
 
-  r.per_marker_mean_mm.resize(kNumMarkers);
-  for (int m = 0; m < kNumMarkers; ++m) {
+  r.per_marker_mean_mm.resize(r.num_markers);
+  for (int m = 0; m < r.num_markers; ++m) {
     r.per_marker_mean_mm[m] = marker_count_[m] > 0 ? marker_sum_[m] / marker_count_[m] : kEvalNaN;
   }
   return r;
 }
 
 EvalResult Evaluate(const MarkerTrack& truth, const MarkerTrack& estimate,
-                    const EvalOptions& options) {
+                    const EvalOptions& options_in) {
+  EvalOptions options = options_in;
+  if (options.marker_names.empty()) options.marker_names = truth.names;
   EvalAccumulator acc(options);
-  const std::map<int, int> truth_index = IndexFrames(truth, options.truth_label);
-  const std::map<int, int> estimate_index = IndexFrames(estimate, options.estimate_label);
+  const int num_markers = options.marker_names.empty() ? kNumMarkers : static_cast<int>(options.marker_names.size());
+  const std::map<int, int> truth_index = IndexFrames(truth, options.truth_label, num_markers);
+  const std::map<int, int> estimate_index = IndexFrames(estimate, options.estimate_label, num_markers);
   std::vector<std::pair<int, int>> common;  // (truth index, estimate index)
   for (const auto& [frame, i] : truth_index) {
     auto it = estimate_index.find(frame);

@@ -49,6 +49,10 @@ struct EvalOptions {
   // Names used in error messages (the file paths, for the command line).
   std::string truth_label = "truth";
   std::string estimate_label = "estimate";
+  // The markers' names (a subject's), one per column of every frame;
+  // empty: the 19 of body/markers.h. Evaluate() takes the truth's names
+  // when these are empty.
+  std::vector<std::string> marker_names;
 
   bool IsValid(std::string* error) const;
 };
@@ -73,7 +77,7 @@ struct MetricSummary {
 struct EvalResult {
   double threshold_mm = 100.0;
   int num_frames = 0;   // common frames evaluated
-  int num_markers = 0;  // markers per frame (kNumMarkers)
+  int num_markers = 0;  // markers per frame (19, or EvalOptions::marker_names')
   // Frame-averaged (the paper's): see the definitions above.
   double mean_mm = kEvalNaN;
   double std_mm = kEvalNaN;

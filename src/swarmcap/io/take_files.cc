@@ -158,8 +158,8 @@ void CheckUniqueFrames(const std::vector<int>& frames) {
 
 }  // namespace
 
-Eigen::Matrix3Xd MarkerTrack::AbsentFrame() {
-  return Eigen::Matrix3Xd::Constant(3, kNumMarkers,
+Eigen::Matrix3Xd MarkerTrack::AbsentFrame(int num_markers) {
+  return Eigen::Matrix3Xd::Constant(3, num_markers,
                                     std::numeric_limits<double>::quiet_NaN());
 }
 
@@ -203,12 +203,14 @@ MarkerTrack ReadMarkerCsv(const std::string& path, int num_frames) {
   return track;
 }
 
-void AppendMarkerCsvRows(int frame, const Eigen::Matrix3Xd& p, std::string* out) {
-  SWARMCAP_CHECK(p.cols() == kNumMarkers);
-  for (int m = 0; m < kNumMarkers; ++m) {
+void AppendMarkerCsvRows(int frame, const Eigen::Matrix3Xd& p, std::string* out,
+                         const std::vector<std::string>* names) {
+  const int num_markers = names ? static_cast<int>(names->size()) : kNumMarkers;
+  SWARMCAP_CHECK(p.cols() == num_markers);
+  for (int m = 0; m < num_markers; ++m) {
     if (!p.col(m).allFinite()) continue;
-    fmt::format_to(std::back_inserter(*out), "{},{},{:.10f},{:.10f},{:.10f}\n", frame, MarkerName(m), p(0, m),
-                   p(1, m), p(2, m));
+    fmt::format_to(std::back_inserter(*out), "{},{},{:.10f},{:.10f},{:.10f}\n", frame,
+                   names ? std::string_view((*names)[m]) : MarkerName(m), p(0, m), p(1, m), p(2, m));
   }
 }
 
@@ -216,7 +218,8 @@ void WriteMarkerCsv(const std::string& path, const MarkerTrack& track) {
   SWARMCAP_CHECK(track.frames.size() == track.positions.size());
   CheckUniqueFrames(track.frames);
   std::string out = kMarkerCsvHeader;
-  for (int i = 0; i < track.size(); ++i) AppendMarkerCsvRows(track.frames[i], track.positions[i], &out);
+  const std::vector<std::string>* names = track.names.empty() ? nullptr : &track.names;
+  for (int i = 0; i < track.size(); ++i) AppendMarkerCsvRows(track.frames[i], track.positions[i], &out, names);
   WriteFileAtomically(path, out);
 }
 
@@ -409,10 +412,9 @@ void WriteDetectionsCsv(const std::string& path, const Detections& detections) {
   WriteFileAtomically(path, fmt::to_string(out));
 }
 
-DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
-                                       int num_frames, int num_views, const std::vector<std::string>* names) {
+std::vector<std::pair<int, int>> DetectionRowSlots(const std::string& detections_path, int num_frames,
+                                                   int num_views, std::vector<int>* slot_counts) {
   SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
-  // Where every data row of detections.csv lands in memory: (slot, index).
   CsvFile det(detections_path);
   det.CheckHeader({"frame", "view", "u", "v"});
   std::vector<std::pair<int, int>> where;
@@ -423,6 +425,31 @@ DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::strin
     const int slot = frame * num_views + view;
     where.emplace_back(slot, count[slot]++);
   });
+  if (slot_counts) *slot_counts = std::move(count);
+  return where;
+}
+
+void WriteRowLabelsCsv(const std::string& path, const std::vector<std::pair<int, int>>& slots,
+                       const std::vector<std::vector<int>>& labels, const std::vector<std::string>& names) {
+  fmt::memory_buffer out;
+  fmt::format_to(std::back_inserter(out), "row,marker\n");
+  for (size_t r = 0; r < slots.size(); ++r) {
+    const auto [slot, index] = slots[r];
+    SWARMCAP_CHECK(slot >= 0 && static_cast<size_t>(slot) < labels.size());
+    SWARMCAP_CHECK(index >= 0 && static_cast<size_t>(index) < labels[slot].size());
+    const int m = labels[slot][index];
+    SWARMCAP_CHECK(m >= -1 && m < static_cast<int>(names.size()));
+    fmt::format_to(std::back_inserter(out), "{},{}\n", r, m < 0 ? std::string_view() : std::string_view(names[m]));
+  }
+  WriteFileAtomically(path, fmt::to_string(out));
+}
+
+DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
+                                       int num_frames, int num_views, const std::vector<std::string>* names) {
+  SWARMCAP_CHECK(num_frames >= 0 && num_views >= 0);
+  // Where every data row of detections.csv lands in memory: (slot, index).
+  std::vector<int> count;
+  const std::vector<std::pair<int, int>> where = DetectionRowSlots(detections_path, num_frames, num_views, &count);
   DetectionLabels out;
   out.num_views = num_views;
   if (names) out.names = *names;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,16 +28,20 @@
 namespace swarmcap {
 
 // Per-frame 3-D marker positions (the markers of body/markers.h, in that
-// order). positions[i] is 3 x kNumMarkers for
+// order, or those of `names`). positions[i] is 3 x num_markers() for
 // frames[i]; a marker absent for a frame (e.g. a tracker that did not
 // output it) is a NaN column.
 struct MarkerTrack {
   std::vector<int> frames;
   std::vector<Eigen::Matrix3Xd> positions;
+  // The markers' names (a subject's, BodyModel::marker_names()); empty:
+  // the 19 of body/markers.h.
+  std::vector<std::string> names;
 
   int size() const { return static_cast<int>(frames.size()); }
-  // A 3 x kNumMarkers matrix of NaN (every marker absent).
-  static Eigen::Matrix3Xd AbsentFrame();
+  int num_markers() const { return names.empty() ? kNumMarkers : static_cast<int>(names.size()); }
+  // A 3 x num_markers matrix of NaN (every marker absent).
+  static Eigen::Matrix3Xd AbsentFrame(int num_markers = kNumMarkers);
 };
 
 // Per-frame pose parameters; every q has the same size (the header's N).
@@ -103,20 +108,33 @@ struct DetectionLabels {
 DetectionLabels ReadDetectionLabelsCsv(const std::string& path, const std::string& detections_path,
                                        int num_frames, int num_views,
                                        const std::vector<std::string>* names = nullptr);
+// Where every data row of a detections CSV lands in memory (the order
+// ReadDetectionsCsv keeps): by 0-based data row, (frame * num_views + view,
+// its index among that frame and view's detections). With slot_counts, also
+// the detections of every slot. Throws InputError as ReadDetectionsCsv.
+std::vector<std::pair<int, int>> DetectionRowSlots(const std::string& detections_path, int num_frames,
+                                                   int num_views, std::vector<int>* slot_counts = nullptr);
+// Writes `row,marker` (detection_labels.csv's format) for every row of
+// `slots`: names[labels[slot][index]], empty for -1 (a ghost, unused).
+void WriteRowLabelsCsv(const std::string& path, const std::vector<std::pair<int, int>>& slots,
+                       const std::vector<std::vector<int>>& labels, const std::vector<std::string>& names);
 // Writes the labels of `detections` in WriteDetectionsCsv's row order.
 void WriteDetectionLabelsCsv(const std::string& path, const Detections& detections,
                              const DetectionLabels& labels);
 
 // Writes one row per (frame, marker) present, frames in the track's order,
-// markers in canonical order. A column with any non-finite coordinate is
-// absent and gets no row. Checks (programmer error) that the track is
-// well-formed: sizes agree, 3 x kNumMarkers, frames >= 0 and unique.
+// markers in canonical order (track.names' when set). A column with any
+// non-finite coordinate is absent and gets no row. Checks (programmer
+// error) that the track is well-formed: sizes agree, 3 x num_markers(),
+// frames >= 0 and unique.
 void WriteMarkerCsv(const std::string& path, const MarkerTrack& track);
 
 // One frame's rows of a markers CSV (WriteMarkerCsv's), appended to *out;
-// kMarkerCsvHeader is its first line.
+// kMarkerCsvHeader is its first line. With `names` (one per column) the
+// markers are named by them instead of the 19.
 inline constexpr const char* kMarkerCsvHeader = "frame,marker,x,y,z\n";
-void AppendMarkerCsvRows(int frame, const Eigen::Matrix3Xd& positions, std::string* out);
+void AppendMarkerCsvRows(int frame, const Eigen::Matrix3Xd& positions, std::string* out,
+                         const std::vector<std::string>* names = nullptr);
 
 // Reads a poses CSV. N is taken from the header (at least one parameter
 // column): `frame` then either q0..q{N-1} (older files; names stays empty)

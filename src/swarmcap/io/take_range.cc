@@ -33,6 +33,7 @@ Take SliceTake(const Take& take, const FrameRange& range) {
   }
   if (take.truth) {
     MarkerTrack truth;
+    truth.names = take.truth->names;
     for (int i = 0; i < take.truth->size(); ++i) {
       const int f = take.truth->frames[i];
       if (f < range.begin || f >= range.end) continue;

@@ -122,7 +122,7 @@ class RobustLikelihood final : public Likelihood {
     const double inv_views = 1.0 / num_views;
     const bool fast = obs.gate_px() == gate_;
     // Views outer (each view's projection and grid stay in registers), in
-    // chunks of up to kNumMarkers markers; d2 < 0 marks a miss.
+    // chunks of up to kNumMarkers (19) markers; d2 < 0 marks a miss.
     double d2s[kNumMarkers][kMaxLikelihoodViews];
     int ids[kNumMarkers][kMaxLikelihoodViews];
     for (size_t first = 0; first < markers.size(); first += kNumMarkers) {
@@ -580,16 +580,18 @@ int FrameObservations::NearestWithinScan(int view, const Eigen::Vector2d& px, do
 // ---- Likelihood ----
 
 double Likelihood::Cost(const FrameObservations& obs, const BodyData& data) const {
-  static constexpr std::array<int, kNumMarkers> kAll = [] {
-    std::array<int, kNumMarkers> a{};
-    for (int m = 0; m < kNumMarkers; ++m) a[m] = m;
+  static constexpr std::array<int, kMaxMarkers> kAll = [] {
+    std::array<int, kMaxMarkers> a{};
+    for (int m = 0; m < kMaxMarkers; ++m) a[m] = m;
     return a;
   }();
-  double scores[kNumMarkers];
-  MarkerScores(obs, data, kAll, scores);
+  const int num_markers = static_cast<int>(data.markers.cols());
+  SWARMCAP_CHECK(num_markers <= kMaxMarkers);
+  double scores[kMaxMarkers];
+  MarkerScores(obs, data, std::span<const int>(kAll.data(), num_markers), scores);
   double sum = 0.0;
-  for (int m = 0; m < kNumMarkers; ++m) sum += scores[m];
-  return sum / kNumMarkers;
+  for (int m = 0; m < num_markers; ++m) sum += scores[m];
+  return sum / num_markers;
 }
 
 bool LikelihoodOptions::IsValid(std::string* error) const {

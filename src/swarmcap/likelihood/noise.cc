@@ -37,11 +37,11 @@ bool NoiseEstimatorOptions::IsValid(std::string* error) const {
 
 double FrameNoisePx(const FrameObservations& obs, const Eigen::Matrix3Xd& markers,
                     const NoiseEstimatorOptions& options, double gate_px) {
-  SWARMCAP_CHECK(markers.cols() == kNumMarkers);
   const double gate = gate_px > 0.0 ? gate_px : options.gate_px;
   std::vector<double> d;
-  d.reserve(static_cast<size_t>(kNumMarkers * obs.num_views()));
-  for (int m = 0; m < kNumMarkers; ++m) {
+  const int num_markers = static_cast<int>(markers.cols());
+  d.reserve(static_cast<size_t>(num_markers * obs.num_views()));
+  for (int m = 0; m < num_markers; ++m) {
     const size_t first = d.size();
     for (int v = 0; v < obs.num_views(); ++v) {
       Eigen::Vector2d px;

@@ -39,7 +39,7 @@ struct NoiseEstimatorOptions {
 };
 
 // The frame's noise estimate (px, per axis) from the residuals of the pose
-// whose markers are `markers` (3 x kNumMarkers, world); < 0 when fewer than
+// whose markers are `markers` (3 x the model's markers, world); < 0 when fewer than
 // min_pairs pairs were found. `gate_px` replaces options.gate_px when > 0.
 double FrameNoisePx(const FrameObservations& obs, const Eigen::Matrix3Xd& markers,
                     const NoiseEstimatorOptions& options, double gate_px = -1.0);

@@ -6,18 +6,20 @@
 namespace swarmcap {
 namespace {
 
-constexpr std::array<int, kNumMarkers> kAllMarkers = [] {
-  std::array<int, kNumMarkers> a{};
-  for (int m = 0; m < kNumMarkers; ++m) a[m] = m;
+constexpr std::array<int, kMaxMarkers> kAllMarkers = [] {
+  std::array<int, kMaxMarkers> a{};
+  for (int m = 0; m < kMaxMarkers; ++m) a[m] = m;
   return a;
 }();
 
 // The cost of the scores, summed in marker order (the same order as
 // Likelihood::Cost, so that every path gives the same rounding).
-inline double SumCost(const std::array<double, kNumMarkers>& scores) {
+inline double SumCost(const std::vector<double>& scores) {
+  const int n = static_cast<int>(scores.size());
+  const double* s = scores.data();
   double sum = 0.0;
-  for (int m = 0; m < kNumMarkers; ++m) sum += scores[m];
-  return sum / kNumMarkers;
+  for (int m = 0; m < n; ++m) sum += s[m];
+  return sum / n;
 }
 
 }  // namespace
@@ -25,8 +27,12 @@ inline double SumCost(const std::array<double, kNumMarkers>& scores) {
 StageEvaluator::StageEvaluator(const BodyModel& model, const Likelihood& likelihood,
                                const FrameObservations& obs)
     : model_(model), likelihood_(likelihood), obs_(obs), base_(model), work_(model) {
+  SWARMCAP_CHECK(model.num_markers() <= kMaxMarkers);
   stage_params_.reserve(kNumBodyParams);
-  moved_markers_.reserve(kNumMarkers);
+  moved_markers_.reserve(model.num_markers());
+  base_scores_.assign(model.num_markers(), 0.0);
+  scores_.assign(model.num_markers(), 0.0);
+  all_markers_ = std::span<const int>(kAllMarkers.data(), model.num_markers());
 }
 
 void StageEvaluator::SetStage(std::span<const int> params) {
@@ -51,7 +57,7 @@ void StageEvaluator::SetStage(std::span<const int> params) {
   chain_mask_ = chain;
   if (rigid_root_ && has_base_) PrepareRigidRoot(model_, base_, chain_mask_, &rigid_);
   moved_markers_.clear();
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < model_.num_markers(); ++m) {
     if (mask & (1u << model_.marker_joint(m))) moved_markers_.push_back(m);
   }
   work_matches_base_ = false;
@@ -60,7 +66,7 @@ void StageEvaluator::SetStage(std::span<const int> params) {
 void StageEvaluator::SetBase(const Eigen::VectorXd& q) {
   SWARMCAP_CHECK(q.size() == kNumBodyParams);
   ForwardKinematics(model_, q, &base_);
-  likelihood_.MarkerScores(obs_, base_, kAllMarkers, base_scores_.data());
+  likelihood_.MarkerScores(obs_, base_, all_markers_, base_scores_.data());
   if (rigid_root_) PrepareRigidRoot(model_, base_, chain_mask_, &rigid_);
   work_ = base_;
   scores_ = base_scores_;
@@ -100,7 +106,7 @@ double StageEvaluator::Evaluate(const Eigen::VectorXd& q) {
 double StageEvaluator::EvaluateFull(const Eigen::VectorXd& q) {
   SWARMCAP_CHECK(q.size() == kNumBodyParams);
   ForwardKinematics(model_, q, &work_);
-  likelihood_.MarkerScores(obs_, work_, kAllMarkers, scores_.data());
+  likelihood_.MarkerScores(obs_, work_, all_markers_, scores_.data());
   work_matches_base_ = false;
   ++evaluations_;
   return SumCost(scores_);

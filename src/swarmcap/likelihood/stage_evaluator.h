@@ -9,7 +9,7 @@
 // the cache. Without the root in the stage the result equals a full
 // evaluation exactly (a test checks; with it, see below):
 // the partial FK repeats the full pass's arithmetic for the moved joints,
-// and the 19 scores are always summed in marker order.
+// and the model's scores are always summed in marker order.
 //
 // In fact nothing is copied per evaluation: the workspace keeps the base
 // pose's kinematics for every joint outside the stage, and each Evaluate
@@ -62,7 +62,8 @@ class StageEvaluator {
   long evaluations() const { return evaluations_; }
   const BodyData& last_data() const { return work_; }
   // Per-marker scores of the last Evaluate / EvaluateFull (SetBase: the base's).
-  const std::array<double, kNumMarkers>& last_scores() const { return scores_; }
+  // (model.num_markers() entries.)
+  const std::vector<double>& last_scores() const { return scores_; }
 
  private:
   const BodyModel& model_;
@@ -70,10 +71,11 @@ class StageEvaluator {
   const FrameObservations& obs_;
   std::vector<int> stage_params_;
   std::vector<int> moved_markers_;
+  std::span<const int> all_markers_;  // 0 .. model.num_markers() - 1
   BodyData base_;
   BodyData work_;
-  std::array<double, kNumMarkers> base_scores_{};
-  std::array<double, kNumMarkers> scores_{};
+  std::vector<double> base_scores_;  // model.num_markers() each, sized once
+  std::vector<double> scores_;
   long evaluations_ = 0;
   uint32_t moved_joint_mask_ = 0;
   // A stage with root parameters: its chain (the other parameters' joints

@@ -40,12 +40,12 @@ MarkerFitSummary FitPoseToMarkers(const BodyModel& model, const Eigen::Matrix3Xd
                                   BodyData* data) {
   std::string error;
   SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
-  SWARMCAP_CHECK(target.cols() == kNumMarkers);
+  SWARMCAP_CHECK(target.cols() == model.num_markers());
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   model.Check(*data);
   MarkerFitSummary summary;
   std::vector<int> used;
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < model.num_markers(); ++m) {
     if (target.col(m).allFinite()) used.push_back(m);
   }
   summary.markers_used = static_cast<int>(used.size());
@@ -62,7 +62,7 @@ MarkerFitSummary FitPoseToMarkers(const BodyModel& model, const Eigen::Matrix3Xd
   double cost = total_cost(*q);
   summary.initial_rms_m = std::sqrt(MarkerCost(*data, target, used) / used.size());
   double lambda = options.initial_lambda;
-  Eigen::MatrixXd jac(3 * kNumMarkers, kNumBodyParams);
+  Eigen::MatrixXd jac(3 * model.num_markers(), kNumBodyParams);
   Eigen::MatrixXd jtj(kNumBodyParams, kNumBodyParams);
   Eigen::VectorXd jtr(kNumBodyParams), step(kNumBodyParams), trial(kNumBodyParams);
   BodyData trial_data(model);
@@ -115,15 +115,30 @@ MarkerFitSummary FitPoseToMarkers(const BodyModel& model, const Eigen::Matrix3Xd
 }
 
 Eigen::VectorXd InitialPoseFromMarkers(const BodyModel& model, const Eigen::Matrix3Xd& target) {
-  SWARMCAP_CHECK(target.cols() == kNumMarkers);
+  SWARMCAP_CHECK(target.cols() == model.num_markers());
   Eigen::VectorXd q = model.RestPose();
   BodyData data(model);
   ForwardKinematics(model, q, &data);
-  const int torso[] = {MarkerIndex("pelvis"), MarkerIndex("neck"), MarkerIndex("l_shoulder"),
-                       MarkerIndex("r_shoulder"), MarkerIndex("l_hip"), MarkerIndex("r_hip")};
   std::vector<int> used;
-  for (int m : torso) {
-    if (m >= 0 && target.col(m).allFinite()) used.push_back(m);
+  if (model.builtin_markers()) {
+    const int torso[] = {MarkerIndex("pelvis"), MarkerIndex("neck"), MarkerIndex("l_shoulder"),
+                         MarkerIndex("r_shoulder"), MarkerIndex("l_hip"), MarkerIndex("r_hip")};
+    for (int m : torso) {
+      if (m >= 0 && target.col(m).allFinite()) used.push_back(m);
+    }
+  } else {
+    // A subject's markers: those riding on the root (the pelvis), rigid
+    // with it; with fewer than 3 recorded, also those of the joints that
+    // hang from the root (hips, shoulders, neck).
+    for (int m = 0; m < model.num_markers(); ++m) {
+      if (model.marker_joint(m) == kRootJoint && target.col(m).allFinite()) used.push_back(m);
+    }
+    if (used.size() < 3) {
+      for (int m = 0; m < model.num_markers(); ++m) {
+        const int j = model.marker_joint(m);
+        if (j != kRootJoint && model.parent(j) == kRootJoint && target.col(m).allFinite()) used.push_back(m);
+      }
+    }
   }
   if (used.size() < 3) return q;
   Eigen::Vector3d mean_src = Eigen::Vector3d::Zero(), mean_dst = Eigen::Vector3d::Zero();

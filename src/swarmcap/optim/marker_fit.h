@@ -36,7 +36,7 @@ struct MarkerFitSummary {
   std::string message;
 };
 
-// Fits q (in: the starting pose, out: the fit) to `target` (3 x kNumMarkers,
+// Fits q (in: the starting pose, out: the fit) to `target` (3 x model.num_markers(),
 // metres; a column with a non-finite value is ignored). `data` is the
 // caller's workspace and holds the fitted pose's kinematics on return.
 MarkerFitSummary FitPoseToMarkers(const BodyModel& model, const Eigen::Matrix3Xd& target,
@@ -44,8 +44,9 @@ MarkerFitSummary FitPoseToMarkers(const BodyModel& model, const Eigen::Matrix3Xd
                                   BodyData* data);
 
 // A starting pose with no previous frame: the rest pose moved and turned so
-// that its torso markers (pelvis, neck, shoulders, hips) best match the
-// target's (Kabsch), every joint at rest.
+// that its torso markers (pelvis, neck, shoulders, hips; for a subject's
+// markers those on the pelvis) best match the target's (Kabsch), every
+// joint at rest.
 Eigen::VectorXd InitialPoseFromMarkers(const BodyModel& model, const Eigen::Matrix3Xd& target);
 
 }  // namespace swarmcap

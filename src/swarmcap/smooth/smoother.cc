@@ -104,7 +104,7 @@ int Associate(const FrameObservations& obs, const BodyData& data, const Smoother
               std::vector<Pair>* pairs) {
   pairs->clear();
   int missed = 0;
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < static_cast<int>(data.markers.cols()); ++m) {
     const size_t first = pairs->size();
     for (int v = 0; v < obs.num_views(); ++v) {
       Eigen::Vector2d px;

@@ -37,14 +37,14 @@ Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& 
       int marker, point;
     };
     std::vector<Pair> pairs;
-    for (int m = 0; m < kNumMarkers; ++m) {
+    for (int m = 0; m < model.num_markers(); ++m) {
       for (Eigen::Index p = 0; p < np; ++p) {
         const double d2 = (data.markers.col(m) - points.col(p)).squaredNorm();
         if (d2 <= max_pair_m * max_pair_m) pairs.push_back({d2, m, static_cast<int>(p)});
       }
     }
     std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d2 < b.d2; });
-    std::vector<int> match(kNumMarkers, -1);
+    std::vector<int> match(model.num_markers(), -1);
     std::vector<bool> used(np, false);
     for (const Pair& pr : pairs) {
       if (match[pr.marker] >= 0 || used[pr.point]) continue;
@@ -53,9 +53,9 @@ Eigen::VectorXd FitPoseToPoints(const BodyModel& model, const Eigen::Matrix3Xd& 
     }
     if (match == previous) break;
     previous = match;
-    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame();
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
     int matched = 0;
-    for (int m = 0; m < kNumMarkers; ++m) {
+    for (int m = 0; m < model.num_markers(); ++m) {
       if (match[m] < 0) continue;
       target.col(m) = points.col(match[m]);
       ++matched;
@@ -129,6 +129,8 @@ nlohmann::json InitResult::ToJson() const {
   j["ms"] = ms;
   if (mode == "truth") {
     j["fit_rms_mm"] = fit_rms_mm;
+  } else if (mode == "pose") {
+    // Given by the caller (TrackerOptions::init_pose): nothing more to say here.
   } else {
     j["triangulated_points"] = triangulated_points;
     j["labellings"] = labellings;
@@ -185,7 +187,8 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   Eigen::VectorXd rest = model.RestPose();
   BodyData data(model);
   ForwardKinematics(model, rest, &data);
-  const double rest_pelvis_above_lowest = data.markers(1, kPelvis) - data.markers.row(1).minCoeff();
+  // (The root's origin is the pelvis marker of the 19.)
+  const double rest_pelvis_above_lowest = data.joint_origin[kRootJoint](1) - data.markers.row(1).minCoeff();
   Eigen::Vector3d root = rest.head<3>();
   if (!points.empty()) {
     // Median horizontally (robust to a stray point), the lowest point for the floor.
@@ -224,8 +227,10 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   double best_cost = 0.0;
   std::vector<std::pair<double, Eigen::VectorXd>> eligible;  // (cost, pose) of every hypothesis
   // Hypotheses from labelled points: each labelling is fitted by
-  // Levenberg-Marquardt, put into the limits and swept once.
-  if (ao.label_points && !points.empty()) {
+  // Levenberg-Marquardt, put into the limits and swept once. (The labeller
+  // knows the 19 markers' geometry only: a model with a subject's markers
+  // takes the heading search.)
+  if (ao.label_points && model.builtin_markers() && !points.empty()) {
     const std::vector<Eigen::Matrix3Xd> labelled = LabelPoints(model, pts, ao.label_tolerance_m, ao.label_candidates);
     out.labellings = static_cast<int>(labelled.size());
     MarkerFitOptions fo;

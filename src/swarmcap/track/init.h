@@ -92,7 +92,7 @@ struct AutoInitOptions {
 };
 
 struct InitResult {
-  std::string mode;          // "truth" or "auto"
+  std::string mode;          // "truth", "auto" or "pose" (TrackerOptions::init_pose)
   Eigen::VectorXd q;         // the starting pose of the tracking
   double cost = 0.0;         // its cost on frame 0 (the tracking likelihood)
   long evaluations = 0;      // likelihood evaluations spent (auto)

@@ -70,7 +70,7 @@ OracleFitResult FitTakeToDetections(const Take& take, const DetectionLabels& lab
     const auto t0 = std::chrono::steady_clock::now();
     obs.SetFrame(det, f);
     pairs.clear();
-    std::vector<std::vector<int>> seen(kNumMarkers);  // pair indices per marker
+    std::vector<std::vector<int>> seen(model.num_markers());  // pair indices per marker
     for (int v = 0; v < nv; ++v) {
       const std::vector<int>& l = labels.At(f, v);
       SWARMCAP_CHECK(static_cast<int>(l.size()) == obs.num_detections(v));
@@ -81,9 +81,9 @@ OracleFitResult FitTakeToDetections(const Take& take, const DetectionLabels& lab
       }
     }
     // The labelled markers' 3-D positions (>= 2 views), for the start.
-    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame();
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
     int triangulated = 0;
-    for (int m = 0; m < kNumMarkers; ++m) {
+    for (int m = 0; m < model.num_markers(); ++m) {
       if (seen[m].size() < 2) continue;
       std::vector<Matrix34d> p;
       std::vector<Eigen::Vector2d> x;

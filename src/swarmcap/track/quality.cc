@@ -21,16 +21,17 @@ bool QualityOptions::IsValid(std::string* error) const {
 
 FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, const Eigen::Matrix3Xd& markers,
                          const QualityOptions& options) {
-  SWARMCAP_CHECK(markers.cols() == kNumMarkers);
+  const int num_markers = model.num_markers();
+  SWARMCAP_CHECK(markers.cols() == num_markers && num_markers <= kMaxMarkers);
   FrameQuality q;
   for (int v = 0; v < obs.num_views(); ++v) q.detections += obs.num_detections(v);
-  std::array<bool, kNumMarkers> supported{};
+  std::array<bool, kMaxMarkers> supported{};
   // matched[m][v]: the detection marker m matched in view v (-1: none).
-  std::array<std::array<int, kMaxLikelihoodViews>, kNumMarkers> matched;
-  for (auto& row : matched) row.fill(-1);
+  std::array<std::array<int, kMaxLikelihoodViews>, kMaxMarkers> matched;
+  for (int m = 0; m < num_markers; ++m) matched[m].fill(-1);
   double sum2 = 0.0;
   int pairs = 0, num_supported = 0;
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < num_markers; ++m) {
     int views = 0;
     for (int v = 0; v < obs.num_views(); ++v) {
       Eigen::Vector2d px;
@@ -46,11 +47,11 @@ FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, c
     supported[m] = views >= 2;
     num_supported += supported[m] ? 1 : 0;
   }
-  q.support = static_cast<double>(num_supported) / kNumMarkers;
+  q.support = static_cast<double>(num_supported) / num_markers;
   q.reproj_px = pairs > 0 ? std::sqrt(sum2 / pairs) : std::numeric_limits<double>::quiet_NaN();
   // The limbs, and which limb carries each marker (-1: the torso).
   std::vector<const BodyPartition*> limbs;
-  std::array<int, kNumMarkers> limb_of;
+  std::array<int, kMaxMarkers> limb_of;
   limb_of.fill(-1);
   for (const BodyPartition& p : model.partitions()) {
     if (p.name == "torso" || p.markers.empty()) continue;
@@ -61,8 +62,8 @@ FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, c
   // swap or merge that support alone cannot see): a marker of each matched
   // to the same detection in >= 2 views makes both unsupported.
   std::vector<bool> shared(limbs.size(), false);
-  for (int a = 0; a < kNumMarkers; ++a) {
-    for (int b = a + 1; b < kNumMarkers; ++b) {
+  for (int a = 0; a < num_markers; ++a) {
+    for (int b = a + 1; b < num_markers; ++b) {
       if (limb_of[a] < 0 || limb_of[b] < 0 || limb_of[a] == limb_of[b]) continue;
       int same = 0;
       for (int v = 0; v < obs.num_views(); ++v) same += matched[a][v] >= 0 && matched[a][v] == matched[b][v];

@@ -48,7 +48,7 @@ struct FrameQuality {
   bool lost = false;
 };
 
-// The quality of the pose whose markers are `markers` (3 x kNumMarkers,
+// The quality of the pose whose markers are `markers` (3 x model.num_markers(),
 // world) on the frame `obs` holds.
 FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, const Eigen::Matrix3Xd& markers,
                          const QualityOptions& options);

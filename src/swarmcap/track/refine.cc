@@ -33,7 +33,7 @@ using Pair = RefinePair;
 void Associate(const FrameObservations& obs, const BodyData& data, const RefineOptions& o,
                std::vector<Pair>* pairs) {
   pairs->clear();
-  for (int m = 0; m < kNumMarkers; ++m) {
+  for (int m = 0; m < static_cast<int>(data.markers.cols()); ++m) {
     const size_t first = pairs->size();
     for (int v = 0; v < obs.num_views(); ++v) {
       Eigen::Vector2d px;
@@ -78,10 +78,11 @@ double Rms(const FrameObservations& obs, const BodyData& data, const std::vector
 // The parameters that move marker m (the root's 6 and 3 per joint on its
 // chain to the root): the only nonzero columns of its Jacobian rows.
 struct MarkerParams {
-  std::array<std::array<int, kNumBodyParams>, kNumMarkers> params;
-  std::array<int, kNumMarkers> count{};
-  explicit MarkerParams(const BodyModel& model) {
-    for (int m = 0; m < kNumMarkers; ++m) {
+  std::vector<std::array<int, kNumBodyParams>> params;
+  std::vector<int> count;
+  explicit MarkerParams(const BodyModel& model)
+      : params(model.num_markers()), count(model.num_markers(), 0) {
+    for (int m = 0; m < model.num_markers(); ++m) {
       int n = 0;
       for (int j = model.marker_joint(m); j >= 0; j = model.parent(j)) {
         const int first = FirstParam(j), last = j == 0 ? 6 : FirstParam(j) + 3;
@@ -105,7 +106,7 @@ RefineSummary Minimize(const BodyModel& model, const FrameObservations& obs, con
 
   const Eigen::VectorXd q0 = *q;
   const double w2 = options.prior_weight * options.prior_weight;
-  Eigen::MatrixXd jac(3 * kNumMarkers, kNumBodyParams);
+  Eigen::MatrixXd jac(3 * model.num_markers(), kNumBodyParams);
   Eigen::MatrixXd jtj(kNumBodyParams, kNumBodyParams);
   Eigen::VectorXd jtr(kNumBodyParams), step(kNumBodyParams), trial(kNumBodyParams);
   const MarkerParams marker_params(model);
@@ -182,7 +183,7 @@ RefineSummary RefinePose(const BodyModel& model, const FrameObservations& obs, c
   model.Check(*data);
   ForwardKinematics(model, *q, data);
   std::vector<Pair> pairs;
-  pairs.reserve(kNumMarkers * obs.num_views());
+  pairs.reserve(model.num_markers() * obs.num_views());
   Associate(obs, *data, options, &pairs);
   return Minimize(model, obs, options, true, &pairs, q, data);
 }
@@ -192,7 +193,7 @@ RefineSummary RefinePoseToPairs(const BodyModel& model, const FrameObservations&
   std::string error;
   SWARMCAP_CHECK_MSG(options.IsValid(&error), error);
   model.Check(*data);
-  for (const RefinePair& p : pairs) SWARMCAP_CHECK(p.marker >= 0 && p.marker < kNumMarkers && p.view >= 0 && p.view < obs.num_views());
+  for (const RefinePair& p : pairs) SWARMCAP_CHECK(p.marker >= 0 && p.marker < model.num_markers() && p.view >= 0 && p.view < obs.num_views());
   ForwardKinematics(model, *q, data);
   std::vector<Pair> fixed = pairs;
   return Minimize(model, obs, options, false, &fixed, q, data);

@@ -464,7 +464,8 @@ TrackReport TrackStreamingToFolder(const TakeHeader& header, const std::string& 
 
 TrackReport TrackLoadedTake(const Take& whole_take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path, const TrackProgress& progress,
-                            const SmootherOptions& smoother, const FrameRange& frames) {
+                            const SmootherOptions& smoother, const FrameRange& frames,
+                            const BodyModel* given_model) {
   // --frames A:B: the tracker sees a take of frames A..B-1 numbered from 0;
   // the take's own numbers are put back on everything it returns.
   const FrameRange range = ResolveFrameRange(frames, whole_take.info.num_frames);
@@ -472,10 +473,13 @@ TrackReport TrackLoadedTake(const Take& whole_take, const std::string& take_dir,
   std::optional<Take> sliced;
   if (!whole) sliced = SliceTake(whole_take, range);
   const Take& take = whole ? whole_take : *sliced;
-  const BodyModel model = BuildTakeBodyModel(take, mapping_path);
+  std::optional<BodyModel> built;
+  if (!given_model) built.emplace(BuildTakeBodyModel(take, mapping_path));
+  const BodyModel& model = given_model ? *given_model : *built;
   TrackReport report;
   report.warnings = take.warnings;
   report.result = TrackTake(take, model, options, progress);
+  if (!model.builtin_markers()) report.result.markers.names = model.marker_names();  // markers.csv's names
   SmootherOptions so = smoother;
   if (smoother.mode != SmoothMode::kOff) {
     TrackResult& r = report.result;

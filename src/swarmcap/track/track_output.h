@@ -92,9 +92,13 @@ SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::s
 // initialised at frame A; the result, the eval (on the truth of those
 // frames) and the summary ("frame_range") carry the take's own frame
 // numbers. UsageError for a range outside the take (ResolveFrameRange).
+// `model` (when given) is tracked with instead of the model of
+// take.subject (a calibrated subject's, whose markers take.truth then
+// holds; markers.csv is named by its markers).
 TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path = "", const TrackProgress& progress = {},
-                            const SmootherOptions& smoother = {}, const FrameRange& frames = {});
+                            const SmootherOptions& smoother = {}, const FrameRange& frames = {},
+                            const BodyModel* model = nullptr);
 
 // Checks the output folder (by `rule`, verb "track" unless given; the take
 // and the mapping count as inputs), reads the take, builds its body model

@@ -117,7 +117,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!quality.IsValid(&sub)) return fail(sub);
   if (reinit_interval < 1) return fail("reinit_interval must be >= 1");
   if (threads < 1) return fail("threads must be >= 1");
-  if (init != "truth" && init != "auto") return fail("init must be truth or auto, got '" + init + "'");
+  if (init != "truth" && init != "auto" && init != "pose") {
+    return fail("init must be truth, auto or pose, got '" + init + "'");
+  }
+  if (init == "pose" && (init_pose.size() != kNumBodyParams || !init_pose.allFinite())) {
+    return fail("init pose needs " + std::to_string(kNumBodyParams) + " finite pose values");
+  }
   if (!auto_init.IsValid(&sub)) return fail("auto init: " + sub);
   return CheckUpperBounds(error);
 }
@@ -260,7 +265,7 @@ double Tracker::PointPriorCost(const BodyData& data) const {
     const int count = static_cast<int>(std::min<Eigen::Index>(kChunk, n - first));
     double best[kChunk];
     for (int i = 0; i < count; ++i) best[i] = std::numeric_limits<double>::infinity();
-    for (int m = 0; m < kNumMarkers; ++m) {
+    for (int m = 0; m < model_.num_markers(); ++m) {
       const double mx = data.markers(0, m), my = data.markers(1, m), mz = data.markers(2, m);
       for (int i = 0; i < count; ++i) {
         const double dx = mx - px[first + i], dy = my - py[first + i], dz = mz - pz[first + i];
@@ -587,6 +592,11 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   };
   if (options.init == "truth") {
     out.init = InitializeFromTruth(take, model);
+    tracker.SetFrame(detections_of(0), 0);
+    out.init.cost = tracker.Cost(out.init.q);
+  } else if (options.init == "pose") {
+    out.init.mode = "pose";
+    out.init.q = options.init_pose;
     tracker.SetFrame(detections_of(0), 0);
     out.init.cost = tracker.Cost(out.init.q);
   } else {

@@ -228,7 +228,11 @@ struct TrackerOptions {
 
   int threads = 1;     // >= 1
   uint64_t seed = 1;
-  std::string init = "truth";  // "truth" | "auto" (init.h)
+  std::string init = "truth";  // "truth" | "auto" (init.h) | "pose" (init_pose)
+  // init "pose": the pose the first frame starts from (kNumBodyParams
+  // finite values), found by the caller (track --subject --init auto: the
+  // subject's labelling of the first frame's triangulated points, fitted).
+  Eigen::VectorXd init_pose;
   AutoInitOptions auto_init;
 
   // The paper's tracker: zero-velocity model, every starting particle
