@@ -23,6 +23,8 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
   swarmcap_add_cli_test(marker_synth_cli_test LIBS swarmcap::swarmcap)
   # swarmcap label: 3-D point labelling of a C3D or points.csv, outputs, errors and the output rule.
   swarmcap_add_cli_test(label_cli_test LIBS swarmcap::swarmcap)
+  # fit/track --subject: a calibrated subject's floor and tracking on a take of its markers, labels.csv, errors.
+  swarmcap_add_cli_test(subject_track_cli_test LIBS swarmcap::swarmcap)
   # Strict BVH grammar of everything swarmcap writes, and the 6-channel rule.
   swarmcap_add_cli_test(bvh_export_test LIBS swarmcap_synth swarmcap_io)
   # Workflows: track --frames, the pose parameters' names, info's format names, batch.

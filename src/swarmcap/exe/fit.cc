@@ -9,12 +9,13 @@
 
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/exe/pipeline.h"
+#include "swarmcap/util/error.h"
 
 namespace swarmcap::exe {
 
 void AddFitCommand(CLI::App& app) {
   struct Args {
-    std::string take, out, mapping;
+    std::string take, out, mapping, subject;
     std::string lock_rule = "clip-mean";
     bool json = false, force = false, from_detections = false;
   };
@@ -31,12 +32,23 @@ void AddFitCommand(CLI::App& app) {
   cmd->add_flag("--from-detections", a->from_detections,
                 "fit the labelled noisy 2-D detections (detection_labels.csv) instead of the truth markers: the "
                 "floor of any per-frame tracker at the take's noise");
+  CLI::Option* subject = cmd->add_option(
+      "--subject", a->subject,
+      "a calibrated subject (folder of `swarmcap subject`): fit its model and markers to the labelled markers of a "
+      "take of recorded markers (synth --markers): the subject's oracle floor");
   cmd->add_flag("--json", a->json, "print the fit's evaluation as JSON");
   AddForceFlag(cmd, &a->force);
-  cmd->callback([a] {
-    const FitReport r = FitToFolder(a->take, a->out, a->mapping,
-                                    a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean,
-                                    a->from_detections, OutputRule{"fit", a->force, {}});
+  CLI::Option* lock_rule = cmd->get_option("--lock-rule");
+  CLI::Option* mapping = cmd->get_option("--mapping");
+  cmd->callback([a, subject, lock_rule, mapping] {
+    if (subject->count() > 0 && (a->from_detections || lock_rule->count() > 0 || mapping->count() > 0)) {
+      throw UsageError("fit --subject: --from-detections, --lock-rule and --mapping are for takes of the 19 markers");
+    }
+    const FitReport r = subject->count() > 0
+                            ? FitSubjectToFolder(a->take, a->subject, a->out, OutputRule{"fit", a->force, {}})
+                            : FitToFolder(a->take, a->out, a->mapping,
+                                          a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean,
+                                          a->from_detections, OutputRule{"fit", a->force, {}});
     const char* what = a->from_detections ? "detection floor" : "oracle floor";
     if (!r.has_eval) {
       fmt::print("{} of {}: {} frames, no truth.csv to evaluate against; mean reprojection RMS {:.2f} px\n", what,
@@ -47,7 +59,7 @@ void AddFitCommand(CLI::App& app) {
       nlohmann::json j = EvalResultToJson(r.eval);
       j["max_frame_mean_mm"] = MaxFrameError(r.eval);
       j["median_ms"] = r.median_ms;
-      j["lock_rule"] = a->lock_rule;
+      if (subject->count() == 0) j["lock_rule"] = a->lock_rule;
       std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
       return;
     }

@@ -57,6 +57,29 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
                           const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"},
                           const FrameRange& frames = {});
 
+// A calibrated subject (`subject_dir`: a folder of `swarmcap subject`, or
+// its subject.json) on a take of recorded markers (`synth --markers`;
+// exe/subject_track.cc). The subject's model carries its markers
+// (SubjectMarkerModel); the take's labels are matched to them by name.
+// InputError (exit 3) when none of the subject's markers is a label of the
+// take, for a missing subject.json or truth.csv; UsageError for a take of
+// the 19 virtual markers.
+// fit --subject: the model fitted to the labelled markers of every frame
+// (markers missing in a frame left out): the subject's oracle floor.
+FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_dir, const std::string& out_dir,
+                             const OutputRule& rule = OutputRule{"fit"});
+// track --subject: tracks the take's 2-D detections with the subject's
+// model (init truth: the fit of the first frame's labelled markers; auto:
+// the first frame's triangulated points labelled with the subject
+// (subject/label_points.h) and fitted, else the heading search of init.h)
+// and writes the track folder plus labels.csv (`row,marker` for every data
+// row of detections.csv: the marker it was matched to under the tracked
+// pose, empty for a ghost or an unused detection).
+TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_dir,
+                                 const std::string& out_dir, const TrackerOptions& options, bool quiet,
+                                 const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"},
+                                 const FrameRange& frames = {});
+
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);
 

@@ -57,7 +57,7 @@ void WarnAboutQuality(const TrackReport& r) {
 
 void AddTrackCommand(CLI::App& app) {
   struct Args {
-    std::string take, out, mapping, frames;
+    std::string take, out, mapping, frames, subject;
     std::string smooth = "offline";
     std::string noise_px = "auto";
     TrackerOptions options;
@@ -180,7 +180,11 @@ void AddTrackCommand(CLI::App& app) {
                   "auto init: weight of the triangulated-points term (0: off)")
       ->capture_default_str();
   cmd->add_flag("--init-no-limits", a->init_no_limits, "auto init: search without the anatomical joint limits");
-  cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
+  CLI::Option* mapping_option = cmd->add_option("--mapping", a->mapping, "joint-mapping JSON file");
+  CLI::Option* subject_option = cmd->add_option(
+      "--subject", a->subject,
+      "a calibrated subject (folder of `swarmcap subject`): track a take of recorded markers (synth --markers) "
+      "with its model and markers; also writes labels.csv");
   cmd->add_flag("--strict", a->strict, "exit with status 4 when any frame is lost (the output is still written)");
   cmd->add_flag("--no-reinit", a->no_reinit, "never re-initialise a lost body from the detections");
   cmd->add_option("--match-px", o.quality.match_px, "quality: a marker matches a detection this close (px)")
@@ -191,7 +195,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress (a bar on a terminal, otherwise a line every 5 s with the time left)");
   AddForceFlag(cmd, &a->force);
-  cmd->callback([a, smooth_option] {
+  cmd->callback([a, smooth_option, mapping_option, subject_option] {
     TrackerOptions& opt = a->options;
     for (int s = 0; s < kNumPartitions - 1; ++s) {
       opt.particles[s] = a->particles;
@@ -216,8 +220,12 @@ void AddTrackCommand(CLI::App& app) {
     if (a->paper && smooth_option->count() == 0) smooth.mode = SmoothMode::kOff;  // the paper's output as it was
     FrameRange frames;
     ParseFrameRange(a->frames, &frames.begin, &frames.end);
-    const TrackReport r = TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth,
-                                        OutputRule{"track", a->force, {}}, frames);
+    const bool with_subject = subject_option->count() > 0;
+    if (with_subject && mapping_option->count() > 0) throw UsageError("track --subject: --mapping is for takes of the 19 markers");
+    const TrackReport r = with_subject ? TrackSubjectToFolder(a->take, a->subject, a->out, opt, a->quiet, smooth,
+                                                              OutputRule{"track", a->force, {}}, frames)
+                                       : TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth,
+                                                       OutputRule{"track", a->force, {}}, frames);
     WarnAboutQuality(r);
     const int lost = r.summary["quality"]["counts"]["lost"].get<int>();
     if (a->json) {
@@ -247,7 +255,8 @@ void AddTrackCommand(CLI::App& app) {
       fmt::print("  input: {} warning(s) about the take (above; counts in summary.json take_warnings)\n",
                  r.warnings.lines.size());
     }
-    fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json)\n", a->out);
+    fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json{})\n", a->out,
+               with_subject ? " labels.csv" : "");
     if (a->strict && lost > 0) throw CommandExit{kExitLost};
   });
 }

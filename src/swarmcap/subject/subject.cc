@@ -296,6 +296,26 @@ Skeleton SubjectSkeleton(const Subject& subject) {
 
 BodyModel SubjectBodyModel(const Subject& subject) { return BuiltinRestModel(SubjectSkeleton(subject)); }
 
+BodyModel SubjectMarkerModel(const Subject& subject) {
+  const int n = static_cast<int>(subject.markers.size());
+  if (n < 1 || n > kMaxMarkers) {
+    throw InputError("subject.json", 0, "markers",
+                     fmt::format("subject {} has {} markers; a model carries 1..{}", QuoteInput(subject.name), n,
+                                 kMaxMarkers));
+  }
+  const BodyModel base = SubjectBodyModel(subject);
+  const Chain chain(base);
+  std::vector<BodyMarker> markers;
+  markers.reserve(subject.markers.size());
+  for (const SubjectMarker& m : subject.markers) {
+    SWARMCAP_CHECK(m.joint >= 0 && m.joint < kNumModelJoints);
+    // The offset is in the body-aligned rest frame; the model wants the
+    // joint's Euler frame (as SubjectMarkerPositions).
+    markers.push_back({m.label, m.joint, chain.rest_rotation[m.joint].transpose() * m.offset_m});
+  }
+  return base.WithMarkers(markers);
+}
+
 MarkerSet BestBuiltinMarkerSet(const C3dData& data) {
   const std::vector<C3dPointKind> kinds = ClassifyPoints(data);
   std::vector<std::string> labels;

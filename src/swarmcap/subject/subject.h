@@ -95,6 +95,12 @@ struct Subject {
 Skeleton SubjectSkeleton(const Subject& subject);
 // The subject's body model (built from SubjectSkeleton, locks at rest).
 BodyModel SubjectBodyModel(const Subject& subject);
+// The same model carrying the subject's markers instead of the 19
+// (BodyModel::WithMarkers; names = the labels, in subject.markers' order):
+// its forward kinematics give SubjectMarkerPositions. What `swarmcap fit`
+// and `track --subject` track with. Throws InputError (naming the subject)
+// for a subject without markers or with more than kMaxMarkers.
+BodyModel SubjectMarkerModel(const Subject& subject);
 
 // Chooses the built-in marker set that names the most of the recording's
 // labelled trajectories (ties: the first in BuiltinMarkerSetNames()).

@@ -55,6 +55,43 @@ Eigen::VectorXd MotionPose(double t, int style) {
   return q;
 }
 
+// The subject's marker model: every marker rides on its joint at its
+// offset, so its forward kinematics are SubjectMarkerPositions, and the
+// 19-marker model of the same skeleton moves the same joints.
+TEST(SubjectMarkerModel, ForwardKinematicsGiveTheSubjectsMarkers) {
+  const Subject truth = TrueSubject(BuiltinMarkerSet("squat53"), 5);
+  const BodyModel base = SubjectBodyModel(truth);
+  const BodyModel model = SubjectMarkerModel(truth);
+  ASSERT_EQ(model.num_markers(), static_cast<int>(truth.markers.size()));
+  BodyData data(model), base_data(base);
+  for (int f = 0; f < 5; ++f) {
+    const Eigen::VectorXd q = MotionPose(0.37 * f, 1);
+    ForwardKinematics(model, q, &data);
+    ForwardKinematics(base, q, &base_data);
+    const Eigen::Matrix3Xd expected = SubjectMarkerPositions(truth, base, q);
+    for (int m = 0; m < model.num_markers(); ++m) {
+      EXPECT_EQ(model.marker_names()[m], truth.markers[m].label);
+      EXPECT_EQ(model.marker_joint(m), truth.markers[m].joint);
+      EXPECT_LT((data.markers.col(m) - expected.col(m)).norm(), 1e-12) << truth.markers[m].label;
+    }
+    for (int k = 0; k < kNumModelJoints; ++k) {
+      EXPECT_LT((data.joint_origin[k] - base_data.joint_origin[k]).norm(), 1e-15);
+    }
+  }
+  // At the rest pose (root at the origin, unturned) a marker sits at its
+  // joint plus its body-frame offset.
+  Eigen::VectorXd rest = model.RestPose();
+  rest.head<3>().setZero();
+  ForwardKinematics(model, rest, &data);
+  for (int m = 0; m < model.num_markers(); ++m) {
+    const int k = truth.markers[m].joint;
+    EXPECT_LT((data.markers.col(m) - data.joint_origin[k] - truth.markers[m].offset_m).norm(), 1e-12);
+  }
+  Subject none = truth;
+  none.markers.clear();
+  EXPECT_THROW(SubjectMarkerModel(none), InputError);
+}
+
 // A recording of the true subject, lab axes Z up, millimetres; `gap`
 // removes one marker for a stretch.
 C3dData Record(const Subject& truth, int num_frames, bool gap) {

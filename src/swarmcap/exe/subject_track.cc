@@ -1,0 +1,374 @@
+// `swarmcap fit --subject` and `swarmcap track --subject`: a calibrated
+// subject's model (its skin markers, subject/subject.h) on a take of
+// recorded markers (io/marker_take.h).
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <utility>
+
+#include <fmt/core.h>
+
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/body/up_axis.h"
+#include "swarmcap/exe/pipeline.h"
+#include "swarmcap/io/marker_take.h"
+#include "swarmcap/likelihood/frame_points.h"
+#include "swarmcap/subject/label_points.h"
+#include "swarmcap/track/oracle_fit.h"
+#include "swarmcap/util/error.h"
+#include "swarmcap/util/progress.h"
+#include "swarmcap/util/text.h"
+
+namespace swarmcap::exe {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The subject (DIR/subject.json, or the file itself) and the take.
+struct SubjectInputs {
+  std::string subject_path;
+  Subject subject;
+  MarkerTake take;
+  bool has_truth = false;
+  // subject marker -> index into the take's labels (-1: not a label of the take).
+  std::vector<int> take_index;
+  int matched = 0;
+};
+
+std::string SubjectJsonPath(const std::string& subject_arg) {
+  std::error_code ec;
+  return fs::is_directory(subject_arg, ec) ? subject_arg + "/subject.json" : subject_arg;
+}
+
+std::string NamePreview(const std::vector<std::string>& names) {
+  std::string out;
+  const size_t n = std::min<size_t>(names.size(), 6);
+  for (size_t i = 0; i < n; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > n) out += fmt::format(", ... ({} in all)", names.size());
+  return out;
+}
+
+SubjectInputs ReadSubjectInputs(const std::string& take_dir, const std::string& subject_arg) {
+  SubjectInputs in;
+  in.subject_path = SubjectJsonPath(subject_arg);
+  std::error_code ec;
+  if (!fs::exists(in.subject_path, ec)) {
+    throw InputError(in.subject_path, 0, "",
+                     "no such file: --subject takes a folder written by `swarmcap subject` (its subject.json)");
+  }
+  in.subject = ReadSubjectJson(in.subject_path);
+  if (in.subject.markers.empty()) {
+    throw InputError(in.subject_path, 0, "markers", "the subject has no markers to track");
+  }
+  if (static_cast<int>(in.subject.markers.size()) > kMaxMarkers) {
+    throw InputError(in.subject_path, 0, "markers",
+                     fmt::format("the subject has {} markers; at most {} are supported", in.subject.markers.size(),
+                                 kMaxMarkers));
+  }
+  in.take = ReadMarkerTake(take_dir);
+  in.has_truth = fs::exists(take_dir + "/truth.csv", ec);
+  const std::vector<std::string>& labels = in.take.truth.names;
+  std::vector<std::string> subject_labels;
+  for (const SubjectMarker& m : in.subject.markers) {
+    subject_labels.push_back(m.label);
+    const auto it = std::find(labels.begin(), labels.end(), m.label);
+    in.take_index.push_back(it == labels.end() ? -1 : static_cast<int>(it - labels.begin()));
+    in.matched += it == labels.end() ? 0 : 1;
+  }
+  if (in.matched == 0) {
+    throw InputError(in.subject_path, 0, "markers",
+                     fmt::format("none of the subject's markers ({}) is a marker of the take {} ({}); calibrate "
+                                 "the subject from this take's recording",
+                                 NamePreview(subject_labels), take_dir, NamePreview(labels)));
+  }
+  return in;
+}
+
+// The whole-axis rotation from the take's world to one with +Y up (the
+// model's root turns about +Y; an upright body in a Z-up world would sit
+// in the gimbal lock of its Euler angles): take.json's
+// placement.rig_up_axis, written by synth --markers; identity without it.
+Eigen::Matrix3d YUpFromTakeWorld(const TakeInfo& info, const std::string& take_dir) {
+  if (!info.placement.is_object() || !info.placement.contains("rig_up_axis")) return Eigen::Matrix3d::Identity();
+  const nlohmann::json& j = info.placement["rig_up_axis"];
+  const std::string up = j.is_string() ? j.get<std::string>() : "";
+  if (up.size() != 2 || (up[0] != '+' && up[0] != '-') || std::string("xyz").find(up[1]) == std::string::npos) {
+    throw InputError(take_dir + "/take.json", 0, "placement.rig_up_axis",
+                     "expected one of +x -x +y -y +z -z, got " + QuoteInput(j.dump()));
+  }
+  UpAxis axis;
+  axis.axis = up[1] - 'x';
+  axis.negative = up[0] == '-';
+  axis.found = true;
+  return axis.YUpFromLab();
+}
+
+// The take as the tracker reads a take, in its world turned Y up (rig and
+// truth by `yup_from_world`): its truth in the model's marker order (NaN:
+// not recorded, or not a label of the take), the subject's skeleton at
+// rest as its calibration clip.
+Take SubjectTake(const SubjectInputs& in, const BodyModel& model, const Eigen::Matrix3d& yup_from_world) {
+  Take take;
+  take.info = in.take.info;
+  take.rig = in.take.rig;
+  for (Camera& c : take.rig.cameras) c.R = c.R * yup_from_world.transpose();  // cam_from_yup
+  take.detections = in.take.detections;
+  if (in.has_truth) {
+    MarkerTrack truth;
+    truth.names = model.marker_names();
+    const NamedMarkerTrack& named = in.take.truth;
+    for (int i = 0; i < named.size(); ++i) {
+      Eigen::Matrix3Xd p = MarkerTrack::AbsentFrame(model.num_markers());
+      for (int m = 0; m < model.num_markers(); ++m) {
+        if (in.take_index[m] >= 0) p.col(m) = yup_from_world * named.positions[i].col(in.take_index[m]);
+      }
+      truth.frames.push_back(named.frames[i]);
+      truth.positions.push_back(std::move(p));
+    }
+    take.truth = std::move(truth);
+  }
+  take.subject.skeleton = SubjectSkeleton(in.subject);
+  take.subject.motion.frame_time_s = 1.0 / in.take.info.fps;
+  take.subject.motion.values = Eigen::MatrixXd::Zero(1, take.subject.skeleton.num_channels);
+  take.subject.info.path = in.subject_path;
+  take.subject.info.format = "subject";
+  return take;
+}
+
+nlohmann::json Matrix3Json(const Eigen::Matrix3d& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) j.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return j;
+}
+
+nlohmann::json SubjectJson(const SubjectInputs& in) {
+  std::vector<std::string> absent;
+  for (size_t m = 0; m < in.subject.markers.size(); ++m) {
+    if (in.take_index[m] < 0) absent.push_back(in.subject.markers[m].label);
+  }
+  return {{"path", in.subject_path},
+          {"name", in.subject.name},
+          {"markers", in.subject.markers.size()},
+          {"markers_in_take", in.matched},
+          {"markers_not_in_take", absent}};
+}
+
+// --init auto with a subject: the first frame's detections triangulated,
+// the points labelled with the subject (subject/label_points.h) and the
+// model fitted to the labelled points.
+struct SubjectInit {
+  Eigen::VectorXd q;
+  int points = 0;
+  int labelled = 0;
+  double fit_rms_mm = 0.0;
+  double ms = 0.0;
+  bool ok = false;
+};
+
+SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel& model, const Take& take, int frame,
+                                        const TrackerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SubjectInit out;
+  const std::vector<TriangulatedPoint> tri =
+      TriangulateDetections(take.rig, take.detections, frame, options.auto_init.triangulation);
+  out.points = static_cast<int>(tri.size());
+  if (tri.size() >= 3) {
+    std::vector<std::vector<Eigen::Vector3d>> points(1);
+    for (const TriangulatedPoint& p : tri) points[0].push_back(p.position);
+    const PointLabelling lab = LabelPoints(in.subject, points);
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
+    for (size_t p = 0; p < points[0].size(); ++p) {
+      const int m = lab.labels[0][p];
+      if (m < 0) continue;
+      target.col(m) = points[0][p];
+      ++out.labelled;
+    }
+    if (out.labelled >= 3) {
+      out.q = lab.poses[0];
+      BodyData data(model);
+      const MarkerFitSummary s = FitPoseToMarkers(model, target, MarkerFitOptions{}, &out.q, &data);
+      out.fit_rms_mm = 1000.0 * s.final_rms_m;
+      out.ok = out.q.allFinite();
+    }
+  }
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+// labels.csv: every detection's marker under the tracked poses. Per frame
+// and view, the (marker, detection) pairs closer than match_px (undistorted
+// pixels) are taken nearest first, one-to-one; a detection left over is a
+// ghost (-1). labels[frame * views + view][k], as DetectionLabels.
+std::vector<std::vector<int>> LabelDetections(const Take& take, const MarkerTrack& markers, double match_px) {
+  const int nv = take.detections.num_views();
+  std::vector<std::vector<int>> labels(static_cast<size_t>(take.detections.num_frames()) * nv);
+  for (int f = 0; f < take.detections.num_frames(); ++f) {
+    for (int v = 0; v < nv; ++v) labels[static_cast<size_t>(f) * nv + v].assign(take.detections.At(f, v).cols(), -1);
+  }
+  FrameObservations obs;
+  obs.SetRig(take.rig);
+  struct Pair {
+    double d2;
+    int marker, detection;
+  };
+  std::vector<Pair> pairs;
+  std::vector<char> marker_used, detection_used;
+  const double gate2 = match_px * match_px;
+  for (int i = 0; i < markers.size(); ++i) {
+    const int f = markers.frames[i];
+    if (f < 0 || f >= take.detections.num_frames()) continue;
+    obs.SetFrame(take.detections, f);
+    const Eigen::Matrix3Xd& x = markers.positions[i];
+    for (int v = 0; v < nv; ++v) {
+      const Eigen::Matrix2Xd& det = obs.undistorted(v);
+      pairs.clear();
+      for (int m = 0; m < x.cols(); ++m) {
+        Eigen::Vector2d px;
+        if (!x.col(m).allFinite() || !obs.Project(v, Eigen::Vector3d(x.col(m)), &px)) continue;
+        for (int k = 0; k < det.cols(); ++k) {
+          const double d2 = (det.col(k) - px).squaredNorm();
+          if (d2 <= gate2) pairs.push_back({d2, m, k});
+        }
+      }
+      std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+        return a.d2 < b.d2 || (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.detection < b.detection)));
+      });
+      marker_used.assign(x.cols(), 0);
+      detection_used.assign(det.cols(), 0);
+      std::vector<int>& out = labels[static_cast<size_t>(f) * nv + v];
+      for (const Pair& p : pairs) {
+        if (marker_used[p.marker] || detection_used[p.detection]) continue;
+        marker_used[p.marker] = detection_used[p.detection] = 1;
+        out[p.detection] = p.marker;
+      }
+    }
+  }
+  return labels;
+}
+
+}  // namespace
+
+FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_arg, const std::string& out_dir,
+                             const OutputRule& rule) {
+  OutputRule r = rule;
+  r.inputs.push_back(take_dir);
+  r.inputs.push_back(subject_arg);
+  OutputFolder out(out_dir, r);
+  const SubjectInputs in = ReadSubjectInputs(take_dir, subject_arg);
+  if (!in.has_truth) {
+    throw InputError(take_dir + "/truth.csv", 0, "", "no such file: fit needs the take's labelled markers");
+  }
+  const BodyModel model = SubjectMarkerModel(in.subject);
+  const Eigen::Matrix3d yup = YUpFromTakeWorld(in.take.info, take_dir);
+  const Take take = SubjectTake(in, model, yup);
+  OracleFitResult fit = FitTakeToTruth(take, model);
+  fit.poses.names = model.param_names();
+  fit.markers.names = model.marker_names();
+  for (Eigen::Matrix3Xd& x : fit.markers.positions) x = yup.transpose() * x;  // the take's world
+  FitReport report;
+  report.frames = fit.poses.size();
+  double sum = 0;
+  for (double rms : fit.rms_mm) sum += rms;
+  report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
+  report.median_ms = Median(fit.ms);
+  EvalOptions eo;
+  eo.truth_label = take_dir + "/truth.csv";
+  eo.estimate_label = "fit";
+  MarkerTrack truth = *take.truth;
+  for (Eigen::Matrix3Xd& x : truth.positions) x = yup.transpose() * x;
+  report.eval = Evaluate(truth, fit.markers, eo);
+  nlohmann::json summary;
+  summary["algorithm"] = "oracle-fit";
+  summary["description"] =
+      "the subject's 45-DOF model with its calibrated markers fitted by Levenberg-Marquardt to the take's labelled "
+      "markers of every frame (warm start from the previous frame; markers missing in a frame left out): the "
+      "floor no tracker with this subject can beat";
+  summary["mean_fit_rms_mm"] = report.mean_rms_mm;
+  summary["take"] = take_dir;
+  summary["subject"] = SubjectJson(in);
+  summary["yup_from_take_world"] = Matrix3Json(yup);
+  summary["frames"] = report.frames;
+  summary["median_ms"] = report.median_ms;
+  summary["eval"] = EvalResultToJson(report.eval);
+  std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
+  WriteEstimateFiles(out, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
+  out.Commit();
+  return report;
+}
+
+TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_arg,
+                                 const std::string& out_dir, const TrackerOptions& options_in, bool quiet,
+                                 const SmootherOptions& smoother, const OutputRule& rule, const FrameRange& frames) {
+  std::string error;
+  if (!options_in.IsValid(&error)) throw UsageError(error);
+  if (!smoother.IsValid(&error)) throw UsageError(error);
+  if (options_in.init != "truth" && options_in.init != "auto") {
+    throw UsageError("track --subject: --init must be truth or auto");
+  }
+  OutputRule r = rule;
+  r.inputs.push_back(take_dir);
+  r.inputs.push_back(subject_arg);
+  OutputFolder out(out_dir, r);
+  const SubjectInputs in = ReadSubjectInputs(take_dir, subject_arg);
+  const BodyModel model = SubjectMarkerModel(in.subject);
+  const Eigen::Matrix3d yup = YUpFromTakeWorld(in.take.info, take_dir);
+  const Take take = SubjectTake(in, model, yup);
+  const FrameRange range = ResolveFrameRange(frames, take.info.num_frames);
+  TrackerOptions options = options_in;
+  SubjectInit init;
+  if (options.init == "truth") {
+    if (!take.truth) {
+      throw InputError(take_dir + "/truth.csv", 0, "",
+                       "--init truth needs the take's labelled markers; this take has none (use --init auto)");
+    }
+    if (std::find(take.truth->frames.begin(), take.truth->frames.end(), range.begin) == take.truth->frames.end()) {
+      throw InputError(take_dir + "/truth.csv", 0, "frame",
+                       fmt::format("--init truth needs the truth of frame {}; this truth.csv has none (use --init auto)",
+                                   range.begin));
+    }
+  } else {
+    init = InitializeFromSubjectLabels(in, model, take, range.begin, options);
+    if (init.ok) {
+      options.init = "pose";
+      options.init_pose = init.q;
+    }  // else: the heading search of init.h (no labelling of the points)
+  }
+  TrackProgress progress;
+  if (!quiet) {
+    auto printer = std::make_shared<ProgressPrinter>("track", ::isatty(STDERR_FILENO) != 0);
+    progress = [printer](int done, int total) { printer->Update(done, total); };
+  }
+  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smoother, range, &model);
+  if (options_in.init == "auto") {
+    nlohmann::json& j = report.summary["init"];
+    j["mode"] = "auto";
+    j["method"] = init.ok ? "subject-labelling" : "heading-search";
+    j["subject_labelling"] = {{"triangulated_points", init.points},
+                              {"labelled_points", init.labelled},
+                              {"fit_rms_mm", init.fit_rms_mm},
+                              {"ms", init.ms}};
+  }
+  report.summary["subject"] = SubjectJson(in);
+  report.summary["yup_from_take_world"] = Matrix3Json(yup);
+  const double match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
+  const std::vector<std::vector<int>> labels = LabelDetections(take, report.result.markers, match_px);
+  long labelled = 0, total = 0;
+  for (const std::vector<int>& l : labels) {
+    total += static_cast<long>(l.size());
+    for (int m : l) labelled += m >= 0 ? 1 : 0;
+  }
+  report.summary["labels"] = {{"file", "labels.csv"}, {"match_px", match_px}, {"labelled", labelled},
+                              {"detections", total}};
+  for (Eigen::Matrix3Xd& x : report.result.markers.positions) x = yup.transpose() * x;  // the take's world
+  WriteTrackFiles(out, report.result, report.motion, report.summary);
+  const std::vector<std::pair<int, int>> slots = DetectionRowSlots(
+      take_dir + "/detections.csv", take.info.num_frames, static_cast<int>(take.info.views.size()));
+  WriteRowLabelsCsv(out.Path("labels.csv"), slots, labels, model.marker_names());
+  out.Commit();
+  return report;
+}
+
+}  // namespace swarmcap::exe

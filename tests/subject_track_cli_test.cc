@@ -1,0 +1,188 @@
+// `swarmcap fit --subject` and `swarmcap track --subject` run as a user runs
+// them: a small recording, its subject, a take of its markers, the floor
+// and the tracking, and labels.csv against the take's true labels.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "swarmcap/io/c3d.h"
+#include "swarmcap/subject/subject.h"
+#include "tests/cli_testing.h"
+#include "tests/testing.h"
+
+namespace swarmcap {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::FreshTempPath;
+using testing::RunCli;
+
+// A Y-up recording (mm, 100 Hz, frames 1..160) of the built-in subject
+// with Plug-in Gait markers: standing, then swaying and swinging the limbs
+// a little; one marker has a gap.
+std::string WriteRecording(const std::string& dir) {
+  const Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "builtin");
+  const BodyModel model = SubjectBodyModel(subject);
+  C3dData c;
+  c.rate_hz = 100.0;
+  c.units = "mm";
+  c.first_frame = 1;
+  c.num_frames = 160;
+  c.num_points = static_cast<int>(subject.markers.size());
+  for (const SubjectMarker& m : subject.markers) c.labels.push_back("Kim:" + m.label);
+  c.descriptions.assign(c.num_points, "");
+  c.AllocateSamples();
+  for (int f = 0; f < c.num_frames; ++f) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
+    q[1] = 1.0;
+    q[3] = 0.3;
+    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.25 * std::sin(0.03 * f * (1 + p % 3) + p);
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, q);
+    for (int m = 0; m < c.num_points; ++m) {
+      const size_t s = c.Index(f, m);
+      for (int i = 0; i < 3; ++i) c.xyz[3 * s + i] = static_cast<float>(1000.0 * x(i, m));
+      const bool gap = m == 5 && f >= 120 && f < 130;
+      c.residual[s] = gap ? -1.0f : 1.0f;
+      c.camera_mask[s] = gap ? 0 : 3;
+    }
+  }
+  fs::create_directories(dir);
+  const std::string path = dir + "/trial.c3d";
+  WriteC3d(c, path);
+  return path;
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// row -> marker of a `row,marker` file (header skipped).
+std::map<int, std::string> ReadRowLabels(const std::string& path) {
+  std::map<int, std::string> out;
+  const std::vector<std::string> lines = ReadLines(path);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const size_t comma = lines[i].find(',');
+    out[std::stoi(lines[i].substr(0, comma))] = lines[i].substr(comma + 1);
+  }
+  return out;
+}
+
+// Labelling F1 of `estimated` against `truth` (both row -> marker).
+double F1(const std::map<int, std::string>& estimated, const std::map<int, std::string>& truth) {
+  long tp = 0, fp = 0, fn = 0;
+  for (const auto& [row, t] : truth) {
+    const std::string e = estimated.count(row) ? estimated.at(row) : "";
+    if (!e.empty() && e == t) ++tp;
+    if (!e.empty() && e != t) ++fp;
+    if (!t.empty() && e != t) ++fn;
+  }
+  return tp == 0 ? 0.0 : 2.0 * tp / (2.0 * tp + fp + fn);
+}
+
+class SubjectTrackCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = FreshTempPath("subject_track_cli_", "suite");
+    const std::string c3d = WriteRecording(dir_);
+    ASSERT_EQ(RunCli("subject --c3d " + c3d + " --frames 1:101 --quiet --out " + dir_ + "/subject").code, 0);
+    const auto r = RunCli("synth --markers " + c3d + " --frames 101:131 --seed 2 --out " + dir_ + "/take");
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string dir_;
+};
+std::string SubjectTrackCliTest::dir_;
+
+TEST_F(SubjectTrackCliTest, FitIsTheSubjectsFloor) {
+  const std::string out = dir_ + "/fit";
+  const auto r = RunCli("fit --take " + dir_ + "/take --subject " + dir_ + "/subject --json --out " + out, false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"].get<int>(), 30);
+  EXPECT_EQ(j["markers"].get<int>(), 39);
+  EXPECT_LT(j["mean_mm"].get<double>(), 2.0);  // the subject was calibrated from the same motion
+  EXPECT_GT(j["mean_mm"].get<double>(), 0.0);
+  // markers.csv is named by the subject's labels.
+  const std::vector<std::string> markers = ReadLines(out + "/markers.csv");
+  ASSERT_GT(markers.size(), 1u);
+  EXPECT_EQ(markers[0], "frame,marker,x,y,z");
+  EXPECT_NE(markers[1].find(",LFHD,"), std::string::npos) << markers[1];
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
+  EXPECT_EQ(summary["subject"]["markers_in_take"].get<int>(), 39);
+}
+
+TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
+  const std::map<int, std::string> truth = ReadRowLabels(dir_ + "/take/detection_labels.csv");
+  ASSERT_FALSE(truth.empty());
+  for (const char* init : {"truth", "auto"}) {
+    const std::string out = dir_ + "/track_" + init;
+    const auto r = RunCli("track --take " + dir_ + "/take --subject " + dir_ + "/subject --init " + init +
+                              " --quiet --json --out " + out,
+                          false);
+    ASSERT_EQ(r.code, 0) << init << ": " << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_LT(j["eval"]["mean_mm"].get<double>(), 12.0) << init;
+    EXPECT_GT(j["eval"]["mmta_pct"].get<double>(), 99.0) << init;
+    EXPECT_EQ(j["eval"]["markers"].get<int>(), 39);
+    EXPECT_EQ(j["subject"]["markers"].get<int>(), 39);
+    if (std::string(init) == "auto") EXPECT_EQ(j["init"]["method"], "subject-labelling");
+    // labels.csv: every detection row once, in order, labelled like the truth.
+    const std::vector<std::string> lines = ReadLines(out + "/labels.csv");
+    ASSERT_EQ(lines.size(), truth.size() + 1);
+    EXPECT_EQ(lines[0], "row,marker");
+    const std::map<int, std::string> labels = ReadRowLabels(out + "/labels.csv");
+    EXPECT_EQ(labels.size(), truth.size());
+    EXPECT_GT(F1(labels, truth), 0.97) << init;
+    EXPECT_NE(ReadLines(out + "/markers.csv")[1].find(",LFHD,"), std::string::npos);
+    EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
+  }
+}
+
+TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
+  const std::string take = dir_ + "/take", subject = dir_ + "/subject";
+  // No subject there: exit 3 naming subject.json.
+  auto r = RunCli("fit --take " + take + " --subject " + dir_ + "/nowhere --out " + dir_ + "/e1");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("subject.json"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ + "/e1"));
+  // A subject none of whose markers the take has: exit 3, nothing written.
+  Subject other = ReadSubjectJson(subject + "/subject.json");
+  for (SubjectMarker& m : other.markers) m.label = "X" + m.label;
+  fs::create_directories(dir_ + "/other");
+  std::ofstream(dir_ + "/other/subject.json") << SubjectToJson(other);
+  for (const char* verb : {"fit", "track"}) {
+    r = RunCli(std::string(verb) + " --take " + take + " --subject " + dir_ + "/other --out " + dir_ + "/e2");
+    EXPECT_EQ(r.code, 3) << verb << ": " << r.out;
+    EXPECT_NE(r.out.find("none of the subject's markers"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(dir_ + "/e2"));
+  }
+  // Flags of the 19-marker fit: a usage error.
+  r = RunCli("fit --take " + take + " --subject " + subject + " --from-detections --out " + dir_ + "/e3");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --mapping m.json --out " + dir_ + "/e4");
+  EXPECT_EQ(r.code, 2) << r.out;
+  // A take of the 19 virtual markers needs no subject: a usage error.
+  ASSERT_EQ(RunCli("synth --motion builtin:walk --duration-s 0.2 --seed 2 --out " + dir_ + "/take19").code, 0);
+  r = RunCli("fit --take " + dir_ + "/take19 --subject " + subject + " --out " + dir_ + "/e5");
+  EXPECT_EQ(r.code, 2) << r.out;
+  // --init truth on a take without truth.csv: exit 3.
+  fs::copy(take, dir_ + "/notruth", fs::copy_options::recursive);
+  fs::remove(dir_ + "/notruth/truth.csv");
+  r = RunCli("track --take " + dir_ + "/notruth --subject " + subject + " --init truth --out " + dir_ + "/e6");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("truth.csv"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace swarmcap
