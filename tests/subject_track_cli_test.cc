@@ -67,6 +67,14 @@ std::vector<std::string> ReadLines(const std::string& path) {
   return lines;
 }
 
+// Whether some row of a markers.csv names `marker`.
+bool NamesMarker(const std::vector<std::string>& lines, const std::string& marker) {
+  for (const std::string& l : lines) {
+    if (l.find("," + marker + ",") != std::string::npos) return true;
+  }
+  return false;
+}
+
 // row -> marker of a `row,marker` file (header skipped).
 std::map<int, std::string> ReadRowLabels(const std::string& path) {
   std::map<int, std::string> out;
@@ -117,7 +125,9 @@ TEST_F(SubjectTrackCliTest, FitIsTheSubjectsFloor) {
   const std::vector<std::string> markers = ReadLines(out + "/markers.csv");
   ASSERT_GT(markers.size(), 1u);
   EXPECT_EQ(markers[0], "frame,marker,x,y,z");
-  EXPECT_NE(markers[1].find(",LFHD,"), std::string::npos) << markers[1];
+  EXPECT_TRUE(NamesMarker(markers, "LFHD"));
+  EXPECT_TRUE(NamesMarker(markers, "LTOE"));
+  EXPECT_FALSE(NamesMarker(markers, "l_knee"));
   const nlohmann::json summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
   EXPECT_EQ(summary["subject"]["markers_in_take"].get<int>(), 39);
 }
@@ -136,7 +146,9 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     EXPECT_GT(j["eval"]["mmta_pct"].get<double>(), 99.0) << init;
     EXPECT_EQ(j["eval"]["markers"].get<int>(), 39);
     EXPECT_EQ(j["subject"]["markers"].get<int>(), 39);
-    if (std::string(init) == "auto") EXPECT_EQ(j["init"]["method"], "subject-labelling");
+    if (std::string(init) == "auto") {
+      EXPECT_EQ(j["init"]["method"], "subject-labelling");
+    }
     // labels.csv: every detection row once, in order, labelled like the truth.
     const std::vector<std::string> lines = ReadLines(out + "/labels.csv");
     ASSERT_EQ(lines.size(), truth.size() + 1);
@@ -144,7 +156,7 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     const std::map<int, std::string> labels = ReadRowLabels(out + "/labels.csv");
     EXPECT_EQ(labels.size(), truth.size());
     EXPECT_GT(F1(labels, truth), 0.97) << init;
-    EXPECT_NE(ReadLines(out + "/markers.csv")[1].find(",LFHD,"), std::string::npos);
+    EXPECT_TRUE(NamesMarker(ReadLines(out + "/markers.csv"), "LFHD"));
     EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
   }
 }
