@@ -64,7 +64,7 @@ void AddTrackCommand(CLI::App& app) {
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
-    bool strict = false, no_reinit = false;
+    bool strict = false, no_reinit = false, no_limb_hypotheses = false;
   };
   auto a = std::make_shared<Args>();
   TrackerOptions& o = a->options;
@@ -164,6 +164,15 @@ void AddTrackCommand(CLI::App& app) {
                   "point prior: a mean over at least this many points (fewer each keep 1/N of the weight; 1: a plain "
                   "mean)")
       ->capture_default_str();
+  cmd->add_option("--motion-prior", o.motion_prior_weight,
+                  "weight of the limb motion term: each limb's markers continue their own velocity (0: off)")
+      ->capture_default_str();
+  cmd->add_option("--motion-prior-scale-m", o.motion_prior_scale_m,
+                  "limb motion term: Cauchy scale (m) of a marker's distance from its prediction (raised with the "
+                  "noise)")
+      ->capture_default_str();
+  cmd->add_flag("--no-limb-hypotheses", a->no_limb_hypotheses,
+                "do not search a flagged or jumped limb again from its own constant-velocity prediction");
   cmd->add_flag("--recenter", o.recenter,
                 "re-centre each frame's search on its fit to the triangulated points when that costs less "
                 "(experimental; off by default)");
@@ -207,6 +216,7 @@ void AddTrackCommand(CLI::App& app) {
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
     if (a->no_reinit) opt.reinit = false;
+    if (a->no_limb_hypotheses) opt.limb_hypotheses = false;
     opt.noise_px = ParseNoisePxArg(a->noise_px);
     if (a->paper) opt = TrackerOptions::Paper(opt);
     std::string error;

@@ -13,6 +13,7 @@
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/likelihood/fast_log.h"
 #include "swarmcap/likelihood/stage_evaluator.h"
+#include "swarmcap/track/limb_hypotheses.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/random.h"
 
@@ -105,6 +106,15 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!(point_prior_full_points >= 1.0) || !std::isfinite(point_prior_full_points)) {
     return fail("point_prior_full_points must be >= 1");
   }
+  if (!(motion_prior_weight >= 0.0) || !std::isfinite(motion_prior_weight)) {
+    return fail("motion_prior_weight must be >= 0");
+  }
+  if (!(motion_prior_scale_m > 0.0) || !std::isfinite(motion_prior_scale_m)) {
+    return fail("motion_prior_scale_m must be > 0");
+  }
+  if (!(motion_velocity_factor >= 0.0 && motion_velocity_factor <= 1.0)) {
+    return fail("motion_velocity_factor must be in [0, 1]");
+  }
   if (!std::isfinite(noise_px)) return fail("noise_px must be a number (< 0: auto, 0: off)");
   if (!noise.IsValid(&sub)) return fail(sub);
   if (refine && !refine_options.IsValid(&sub)) return fail(sub);
@@ -155,6 +165,8 @@ bool TrackerOptions::CheckUpperBounds(std::string* error) const {
   if (!in(sigma_translation_m, 0, 10)) return fail("--sigma-translation-m must be in (0, 10]");
   if (!in(p0_scale, 0, 100)) return fail("--p0-scale must be in [0, 100]");
   if (!in(point_prior_weight, 0, 1e6)) return fail("--point-prior must be in [0, 1e6]");
+  if (!in(motion_prior_weight, 0, 1e6)) return fail("--motion-prior must be in [0, 1e6]");
+  if (!in(motion_prior_scale_m, 0, 10)) return fail("--motion-prior-scale-m must be in (0, 10]");
   if (!(noise_px <= 1000)) return fail("--noise-px must be auto or in [0, 1000]");
   if (!in(likelihood.gate_px, 0, 1e4)) return fail("--gate-px must be in (0, 10000]");
   if (!in(likelihood.kernel_scale_px, 0, 1e4)) return fail("--kernel-scale-px must be in (0, 10000]");
@@ -182,6 +194,8 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.reinit = false;
   base.noise_px = 0.0;
   base.recenter = false;
+  base.motion_prior_weight = 0.0;
+  base.limb_hypotheses = false;
   return base;
 }
 
@@ -223,9 +237,12 @@ class Tracker::StageObjective : public Objective {
   explicit StageObjective(Tracker& tracker) : tracker_(tracker) {}
   double Evaluate(const Eigen::VectorXd& x, int thread) override {
     StageEvaluator& e = *tracker_.evaluators_[thread];
-    const double cost = e.Evaluate(x);
-    if (tracker_.prior_weight_ <= 0.0) return cost;
-    return cost + tracker_.PointPriorCost(e.last_data());
+    double cost = e.Evaluate(x);
+    if (tracker_.prior_weight_ > 0.0) cost += tracker_.PointPriorCost(e.last_data());
+    if (tracker_.motion_prior_.active()) {
+      cost += tracker_.motion_prior_.Cost(e.last_data().markers, tracker_.motion_markers_[tracker_.stage_]);
+    }
+    return cost;
   }
 
  private:
@@ -338,6 +355,9 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
       }
     }
   }
+  if (num_stages_ == kNumPartitions) {
+    for (int s = 0; s < num_stages_; ++s) motion_markers_[s] = LimbMotionMarkers(model_, kStageNames[s]);
+  }
   refine_data_ = std::make_unique<BodyData>(model_);
   for (int t = 0; t < options.threads; ++t) {
     evaluators_.push_back(std::make_unique<StageEvaluator>(model_, *likelihood_, obs_));
@@ -360,6 +380,7 @@ TrackerOptions NoiseScaledOptions(const TrackerOptions& base, double noise_px, d
   raise(&o.refine_options.huber_px, 1.0 * s);
   raise(&o.quality.match_px, 3.0 * s);
   if (m_per_px > 0.0) raise(&o.point_prior_scale_m, 2.0 * s * m_per_px);
+  if (m_per_px > 0.0) raise(&o.motion_prior_scale_m, 6.0 * s * m_per_px);
   return o;
 }
 
@@ -407,6 +428,16 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   }
 }
 
+void Tracker::SetMotionPrior(const Eigen::Matrix3Xd& predicted) {
+  motion_prior_.Set(predicted, options_.motion_prior_scale_m, options_.motion_prior_weight);
+}
+
+double Tracker::MotionCost(const Eigen::Ref<const Eigen::Matrix3Xd>& markers) const {
+  double sum = 0.0;
+  for (int s = 0; s < num_stages_; ++s) sum += motion_prior_.Cost(markers, motion_markers_[s]);
+  return sum;
+}
+
 const std::vector<TriangulatedPoint>& Tracker::frame_points() {
   if (!frame_points_ready_) {
     frame_points_ = TriangulateDetections(obs_, options_.auto_init.triangulation);
@@ -427,6 +458,7 @@ double Tracker::SearchStage(int stage, double sigma_scale, uint64_t stream, Eige
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   SWARMCAP_CHECK(sigma_scale > 0.0);
   const Stage& st = stages_[stage];
+  stage_ = stage;
   for (auto& e : evaluators_) {
     e->SetStage(st.params);
     e->SetBase(*q);
@@ -643,6 +675,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       est.ms = MsSince(t0);
     } else {
       const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
+      SetLimbMotionFromHistory(tracker, previous, lost ? Eigen::VectorXd() : before_previous);
       est = tracker.TrackFrame(dets, f, center);
       if (may_recover && !lost && f > 0 && last_good >= 0) {
         // The reference: the lowest cost of the last kRecoveryWindow frames.
@@ -656,6 +689,8 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
           tracker.Recover(previous, &est);
         }
       }
+      if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
+      tracker.ClearMotionPrior();  // not for the re-initialisation's searches
       if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {
         // Re-initialise from the detections rather than search around a wrong pose.
         InitResult r = auto_init(f);

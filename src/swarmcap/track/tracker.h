@@ -50,6 +50,7 @@
 #include "swarmcap/likelihood/noise.h"
 #include "swarmcap/optim/optimizer.h"
 #include "swarmcap/track/init.h"
+#include "swarmcap/track/limb_motion.h"
 #include "swarmcap/track/presets.h"
 #include "swarmcap/track/quality.h"
 #include "swarmcap/track/refine.h"
@@ -173,6 +174,21 @@ struct TrackerOptions {
   int recenter_iterations = 4;         // >= 1
   double recenter_max_pair_m = 0.15;   // > 0
 
+  // Not in the paper (issue 10 part 5, limb_motion.h and
+  // limb_hypotheses.h): against limbs that swap. The limb stages add a
+  // term asking each limb's markers to continue their own velocity (the
+  // markers' constant-velocity prediction from the last two estimates,
+  // motion_velocity_factor of the last velocity) with this weight (0: off)
+  // and Cauchy scale (raised with the noise); and after a frame's search
+  // each limb the quality record flags, or whose markers jumped away from
+  // their prediction, is searched again from its own constant-velocity
+  // prediction, the alternative kept when its cost plus the motion term is
+  // lower (limb_hypotheses false: off).
+  double motion_prior_weight = 1.0;      // >= 0
+  double motion_prior_scale_m = 0.1;     // > 0
+  double motion_velocity_factor = 1.0;   // in [0, 1]
+  bool limb_hypotheses = true;
+
   // Not in the paper: the observation model follows the detections' noise
   // (issue 10 part 2). noise_px < 0 (kNoiseAuto, the default): estimated
   // from the take as it is tracked (likelihood/noise.h: the residuals of
@@ -279,6 +295,8 @@ struct FrameEstimate {
   bool recentered = false;         // the search started at the re-centred pose (TrackerOptions::recenter)
   double noise_px = 0.0;           // the noise the frame was searched with (0: none, the options as set)
   int prior_points = 0;            // triangulated points of the point prior
+  int limb_hypotheses = 0;         // limbs searched again from their own prediction (limb_hypotheses.h)
+  bool limb_hypothesis_won = false;  // that alternative replaced the estimate
 };
 
 // One pass of the six stages.
@@ -339,6 +357,19 @@ class Tracker {
   // right one; this term tells them apart. weight <= 0 or no point: off.
   void SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight);
   int prior_points() const { return static_cast<int>(prior_points_.cols()); }
+
+  // The limb motion term (limb_motion.h) of the following searches: every
+  // marker's predicted position (3 x M, world); weight and scale are
+  // options()' (TrackerOptions::motion_prior_weight). Off until set and
+  // after ClearMotionPrior.
+  void SetMotionPrior(const Eigen::Matrix3Xd& predicted);
+  void ClearMotionPrior() { motion_prior_.Clear(); }
+  const LimbMotionPrior& motion_prior() const { return motion_prior_; }
+  // The markers stage `stage`'s term looks at (LimbMotionMarkers; empty
+  // for the torso, the head and an unstaged search).
+  const std::vector<int>& motion_markers(int stage) const { return motion_markers_[stage]; }
+  // The term of every limb stage for these markers (0 when off).
+  double MotionCost(const Eigen::Ref<const Eigen::Matrix3Xd>& markers) const;
   // The current frame's triangulated points (TriangulateDetections on
   // observations() with options().auto_init.triangulation): the point
   // prior's when it is on (made by SetFrame), else made on the first call.
@@ -406,6 +437,9 @@ class Tracker {
   double prior_inv_scale2_ = 0.0;
   double prior_weight_ = 0.0;
   double PointPriorCost(const BodyData& data) const;
+  LimbMotionPrior motion_prior_;
+  std::array<std::vector<int>, kNumPartitions> motion_markers_;
+  int stage_ = 0;  // the stage being searched (SearchStage)
 };
 
 // The options for detections with noise_px of noise (px per image axis):
