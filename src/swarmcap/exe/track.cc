@@ -64,7 +64,7 @@ void AddTrackCommand(CLI::App& app) {
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
-    bool strict = false, no_reinit = false, no_limb_hypotheses = false;
+    bool strict = false, no_reinit = false, limb_hypotheses = false, no_limb_hypotheses = false;
   };
   auto a = std::make_shared<Args>();
   TrackerOptions& o = a->options;
@@ -171,8 +171,9 @@ void AddTrackCommand(CLI::App& app) {
                   "limb motion term: Cauchy scale (m) of a marker's distance from its prediction (raised with the "
                   "noise)")
       ->capture_default_str();
-  cmd->add_flag("--no-limb-hypotheses", a->no_limb_hypotheses,
-                "do not search a flagged or jumped limb again from its own constant-velocity prediction");
+  cmd->add_flag("--limb-hypotheses", a->limb_hypotheses,
+                "search a flagged or jumped leg again from its own constant-velocity prediction (off by default)");
+  cmd->add_flag("--no-limb-hypotheses", a->no_limb_hypotheses, "never do that (the default)");
   cmd->add_flag("--recenter", o.recenter,
                 "re-centre each frame's search on its fit to the triangulated points when that costs less "
                 "(experimental; off by default)");
@@ -216,6 +217,7 @@ void AddTrackCommand(CLI::App& app) {
     opt.auto_init.anatomical_limits = !a->init_no_limits;
     opt.include_center = !a->sample_center;
     if (a->no_reinit) opt.reinit = false;
+    if (a->limb_hypotheses) opt.limb_hypotheses = true;
     if (a->no_limb_hypotheses) opt.limb_hypotheses = false;
     opt.noise_px = ParseNoisePxArg(a->noise_px);
     if (a->paper) opt = TrackerOptions::Paper(opt);

@@ -108,14 +108,17 @@ TEST(LimbMotion, CostIsCauchyInTheDistanceFromTheConstantVelocityPrediction) {
   EXPECT_DOUBLE_EQ(prior.Cost(x, limb), 0.0);
 }
 
-TEST(LimbHypotheses, OnByDefaultOffForThePaperAndChecked) {
+TEST(LimbHypotheses, OffByDefaultAndForThePaperAndChecked) {
   TrackerOptions o;
-  EXPECT_GT(o.motion_prior_weight, 0.0);
-  EXPECT_TRUE(o.limb_hypotheses);
+  EXPECT_EQ(o.motion_prior_weight, 0.0);
+  EXPECT_FALSE(o.limb_hypotheses);
+  o.motion_prior_weight = 1.0;
+  o.limb_hypotheses = true;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
   const TrackerOptions paper = TrackerOptions::Paper();
   EXPECT_EQ(paper.motion_prior_weight, 0.0);
   EXPECT_FALSE(paper.limb_hypotheses);
-  std::string error;
   o.motion_prior_weight = -1.0;
   EXPECT_FALSE(o.IsValid(&error));
   o.motion_prior_weight = 1.0;
@@ -132,7 +135,9 @@ TEST(LimbHypotheses, OnByDefaultOffForThePaperAndChecked) {
 TEST(LimbHypotheses, TheSwappedLegsAreFlaggedOnlyWithTheMotionTerm) {
   const std::unique_ptr<SwapCase> c = MakeSwapCase();
   const int f = c->frame;
-  const TrackerOptions options;
+  TrackerOptions options;
+  options.motion_prior_weight = 1.0;
+  options.limb_hypotheses = true;
   Tracker tracker(*c->model, c->take.rig, c->take.info.fps, options);
   tracker.SetFrame(c->take.detections, f);
   EXPECT_TRUE(SuspectLimbStages(tracker, c->truth_q[f]).empty());
@@ -149,6 +154,8 @@ TEST(LimbHypotheses, ATwoLegSwapKeptByTheSearchIsUndone) {
   ASSERT_GT(LegErrorMm(*c->model, c->swapped, c->truth_markers[f]), 100.0);
   TrackerOptions options;
   options.seed = 3;
+  options.motion_prior_weight = 1.0;
+  options.limb_hypotheses = true;
   Tracker tracker(*c->model, c->take.rig, c->take.info.fps, options);
   // Without the motion term and the alternatives (the old tracker) the
   // search from the swapped pose keeps the legs on each other's markers.

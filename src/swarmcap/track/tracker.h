@@ -184,10 +184,14 @@ struct TrackerOptions {
   // their prediction, is searched again from its own constant-velocity
   // prediction, the alternative kept when its cost plus the motion term is
   // lower (limb_hypotheses false: off).
-  double motion_prior_weight = 1.0;      // >= 0
+  // Off by default: on 12 fps and 20 mm-noise takes they remove most leg
+  // swaps, but they changed clean 25 fps takes by more than 0.3 mm
+  // (docs/LIKELIHOOD.md, "The limb motion term"); opt in with
+  // --motion-prior 1 --limb-hypotheses.
+  double motion_prior_weight = 0.0;      // >= 0 (1: the measured setting)
   double motion_prior_scale_m = 0.1;     // > 0
   double motion_velocity_factor = 1.0;   // in [0, 1]
-  bool limb_hypotheses = true;
+  bool limb_hypotheses = false;
 
   // Not in the paper: the observation model follows the detections' noise
   // (issue 10 part 2). noise_px < 0 (kNoiseAuto, the default): estimated
