@@ -17,6 +17,7 @@
 #include "swarmcap/subject/point_files.h"
 #include "swarmcap/subject/subject.h"
 #include "tests/cli_testing.h"
+#include "tests/recording_fixture.h"
 #include "tests/testing.h"
 
 namespace swarmcap {
@@ -26,48 +27,20 @@ namespace fs = std::filesystem;
 using testing::FreshTempPath;
 using testing::RunCli;
 
-// A Y-up recording (mm, 100 Hz, frames 101..220) of the built-in subject
-// with Plug-in Gait markers moving every joint, two unlabelled ghosts that
-// wander 20-40 cm from the body, and a gap in LKNE.
+// A recording of frames 101..220 moving every joint, two unlabelled ghosts
+// that wander 20-40 cm from the body, and a gap in LKNE.
 std::string WriteRecording(const std::string& dir) {
   const Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "builtin");
-  const BodyModel model = SubjectBodyModel(subject);
   const int n = static_cast<int>(subject.markers.size());
-  C3dData c;
-  c.rate_hz = 100.0;
-  c.units = "mm";
-  c.first_frame = 101;
-  c.num_frames = 120;
-  c.num_points = n + 2;
-  for (const SubjectMarker& m : subject.markers) c.labels.push_back("Kim:" + m.label);
-  c.labels.push_back("*1");
-  c.labels.push_back("*2");
-  c.descriptions.assign(c.num_points, "");
-  c.AllocateSamples();
   const int lkne = subject.FindMarker("LKNE");
-  for (int f = 0; f < c.num_frames; ++f) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
-    q[1] = 1.0;
-    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.3 * std::sin(0.05 * f * (1 + p % 4) + p);
-    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, q);
-    for (int m = 0; m < c.num_points; ++m) {
-      const size_t s = c.Index(f, m);
-      if (m == lkne && f >= 50 && f < 70) {
-        c.residual[s] = -1.0f;  // missing
-        continue;
-      }
-      const Eigen::Vector3d v = m < n ? Eigen::Vector3d(1000.0 * x.col(m))
-                                      : Eigen::Vector3d(400.0 * std::cos(0.03 * f + m), 900.0 + 300.0 * (m - n),
-                                                        350.0 * std::sin(0.02 * f + m));
-      for (int i = 0; i < 3; ++i) c.xyz[3 * s + i] = static_cast<float>(v[i]);
-      c.residual[s] = 1.0f;
-      c.camera_mask[s] = 3;
-    }
-  }
-  fs::create_directories(dir);
-  const std::string path = dir + "/trial.c3d";
-  WriteC3d(c, path);
-  return path;
+  testing::TestRecording r;
+  r.extra_labels = {"*1", "*2"};
+  r.extra_mm = [n](int f, int e) {
+    const int m = n + e;
+    return Eigen::Vector3d(400.0 * std::cos(0.03 * f + m), 900.0 + 300.0 * e, 350.0 * std::sin(0.02 * f + m));
+  };
+  r.missing = [lkne](int f, int m) { return m == lkne && f >= 50 && f < 70; };
+  return testing::WriteTestRecording(dir, r);
 }
 
 nlohmann::json ReadJson(const std::string& path) {

@@ -10,6 +10,7 @@
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/subject/subject.h"
 #include "tests/cli_testing.h"
+#include "tests/recording_fixture.h"
 #include "tests/testing.h"
 
 namespace swarmcap {
@@ -19,39 +20,15 @@ namespace fs = std::filesystem;
 using testing::FreshTempPath;
 using testing::RunCli;
 
-// A Y-up recording (mm, 100 Hz, frames 101..220) of the built-in subject
-// with Plug-in Gait markers moving every joint, plus one label the set
-// does not have.
+// A recording of frames 101..220 moving every joint, plus one label the
+// set does not have.
 std::string WriteRecording(const std::string& dir) {
-  const Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "builtin");
-  const BodyModel model = SubjectBodyModel(subject);
-  C3dData c;
-  c.rate_hz = 100.0;
-  c.units = "mm";
-  c.first_frame = 101;
-  c.num_frames = 120;
-  c.num_points = static_cast<int>(subject.markers.size()) + 1;
-  for (const SubjectMarker& m : subject.markers) c.labels.push_back("Kim:" + m.label);
-  c.labels.push_back("Kim:EXTRA");
-  c.descriptions.assign(c.num_points, "");
-  c.AllocateSamples();
-  for (int f = 0; f < c.num_frames; ++f) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
-    q[1] = 1.0;
-    for (int p = 3; p < kNumBodyParams; ++p) q[p] = 0.4 * std::sin(0.05 * f * (1 + p % 4) + p);
-    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, q);
-    for (int m = 0; m < c.num_points; ++m) {
-      const size_t s = c.Index(f, m);
-      const Eigen::Vector3d v = m < x.cols() ? Eigen::Vector3d(1000.0 * x.col(m)) : Eigen::Vector3d(1, 2, 3);
-      for (int i = 0; i < 3; ++i) c.xyz[3 * s + i] = static_cast<float>(v[i]);
-      c.residual[s] = 1.0f;
-      c.camera_mask[s] = 3;
-    }
-  }
-  fs::create_directories(dir);
-  const std::string path = dir + "/trial.c3d";
-  WriteC3d(c, path);
-  return path;
+  testing::TestRecording r;
+  r.first_swaying_param = 3;
+  r.amplitude = 0.4;
+  r.extra_labels = {"Kim:EXTRA"};
+  r.extra_mm = [](int, int) { return Eigen::Vector3d(1, 2, 3); };
+  return testing::WriteTestRecording(dir, r);
 }
 
 TEST(SubjectCliTest, CalibratesFromAC3dAndWritesTheSubjectFolder) {

@@ -16,6 +16,7 @@
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/subject/subject.h"
 #include "tests/cli_testing.h"
+#include "tests/recording_fixture.h"
 #include "tests/testing.h"
 
 namespace swarmcap {
@@ -25,39 +26,18 @@ namespace fs = std::filesystem;
 using testing::FreshTempPath;
 using testing::RunCli;
 
-// A Y-up recording (mm, 100 Hz, frames 1..160) of the built-in subject
-// with Plug-in Gait markers: standing, then swaying and swinging the limbs
-// a little; one marker has a gap.
+// A recording of frames 1..160: standing, then swaying and swinging the
+// limbs a little; one marker has a gap.
 std::string WriteRecording(const std::string& dir) {
-  const Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "builtin");
-  const BodyModel model = SubjectBodyModel(subject);
-  C3dData c;
-  c.rate_hz = 100.0;
-  c.units = "mm";
-  c.first_frame = 1;
-  c.num_frames = 160;
-  c.num_points = static_cast<int>(subject.markers.size());
-  for (const SubjectMarker& m : subject.markers) c.labels.push_back("Kim:" + m.label);
-  c.descriptions.assign(c.num_points, "");
-  c.AllocateSamples();
-  for (int f = 0; f < c.num_frames; ++f) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
-    q[1] = 1.0;
-    q[3] = 0.3;
-    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.25 * std::sin(0.03 * f * (1 + p % 3) + p);
-    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, q);
-    for (int m = 0; m < c.num_points; ++m) {
-      const size_t s = c.Index(f, m);
-      for (int i = 0; i < 3; ++i) c.xyz[3 * s + i] = static_cast<float>(1000.0 * x(i, m));
-      const bool gap = m == 5 && f >= 120 && f < 130;
-      c.residual[s] = gap ? -1.0f : 1.0f;
-      c.camera_mask[s] = gap ? 0 : 3;
-    }
-  }
-  fs::create_directories(dir);
-  const std::string path = dir + "/trial.c3d";
-  WriteC3d(c, path);
-  return path;
+  testing::TestRecording r;
+  r.first_frame = 1;
+  r.num_frames = 160;
+  r.amplitude = 0.25;
+  r.rate = 0.03;
+  r.period = 3;
+  r.lean = 0.3;
+  r.missing = [](int f, int m) { return m == 5 && f >= 120 && f < 130; };
+  return testing::WriteTestRecording(dir, r);
 }
 
 std::vector<std::string> ReadLines(const std::string& path) {
