@@ -121,6 +121,16 @@ SynthSummary SynthToFolder(const SynthOptions& options, const std::string& out_d
   return s;
 }
 
+FitReport FitReportOf(const OracleFitResult& fit) {
+  FitReport report;
+  report.frames = fit.poses.size();
+  double sum = 0;
+  for (double rms : fit.rms_mm) sum += rms;
+  report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
+  report.median_ms = Median(fit.ms);
+  return report;
+}
+
 FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
                       const std::string& mapping_path, LockRule lock_rule, bool from_detections,
                       const OutputRule& rule) {
@@ -149,12 +159,7 @@ FitReport FitToFolder(const std::string& take_dir, const std::string& out_dir,
     fit = FitTakeToTruth(take, model);
   }
   fit.poses.names = model.param_names();  // poses.csv's header
-  FitReport report;
-  report.frames = fit.poses.size();
-  double sum = 0;
-  for (double rms : fit.rms_mm) sum += rms;
-  report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
-  report.median_ms = Median(fit.ms);
+  FitReport report = FitReportOf(fit);
   report.has_eval = take.truth.has_value();
   if (report.has_eval) {
     EvalOptions eo;

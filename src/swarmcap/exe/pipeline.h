@@ -10,6 +10,7 @@
 #include "swarmcap/body/marker_set.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/synth/synthesize.h"
+#include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/track/track_output.h"
 #include "swarmcap/track/tracker.h"
 
@@ -39,6 +40,8 @@ struct FitReport {
   EvalResult eval;  // the fit against truth: the oracle floor
   bool has_eval = true;
 };
+// frames, mean_rms_mm and median_ms of a fit (eval left to the caller).
+FitReport FitReportOf(const OracleFitResult& fit);
 // Fits the take's truth and writes poses.csv, markers.csv, frames.csv and
 // summary.json to out_dir. from_detections: fits the labelled 2-D
 // detections instead (FitTakeToDetections; needs detection_labels.csv;

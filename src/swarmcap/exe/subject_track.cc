@@ -268,12 +268,7 @@ FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& sub
   fit.poses.names = model.param_names();
   fit.markers.names = model.marker_names();
   for (Eigen::Matrix3Xd& x : fit.markers.positions) x = yup.transpose() * x;  // the take's world
-  FitReport report;
-  report.frames = fit.poses.size();
-  double sum = 0;
-  for (double rms : fit.rms_mm) sum += rms;
-  report.mean_rms_mm = fit.rms_mm.empty() ? 0 : sum / fit.rms_mm.size();
-  report.median_ms = Median(fit.ms);
+  FitReport report = FitReportOf(fit);
   EvalOptions eo;
   eo.truth_label = take_dir + "/truth.csv";
   eo.estimate_label = "fit";
