@@ -36,11 +36,13 @@ if [ "${SWARMCAP_WITH_BATCH:-0}" = "1" ]; then export SWARMCAP_REQUIRE_SLURM=1; 
 # the test), but view_browser_test: Chromium is not instrumented and the page is the same bytes as
 # in build/. The Python tests load the instrumented module with the ASan runtime preloaded.
 # `sanitized subset`: only the code that meets hostile input (every reader: BVH, ASF/AMC, C3D,
-# VSK, the take's CSV and JSON files, the live input, every calibration format; the output-folder rule; the
-# replayed fuzzer finds), built as only those targets; the whole suite does not fit CI's time.
+# VSK, the take's CSV and JSON files, the live input, every calibration format, labels.csv; the
+# output-folder rule; the replayed fuzzer finds), built as only those targets; the whole suite does
+# not fit CI's time.
 SANITIZE_SUBSET=(io_asf_amc_test io_asf_bvh_crosscheck_test io_bvh_test io_c3d_test io_marker_export_test
   io_motion_io_test io_output_folder_test io_take_files_test io_take_stream_test io_vsk_test io_live_input_test
-  camera_calibration_check_test camera_calibration_io_test util_text_test util_json_test fuzz_regression_test)
+  camera_calibration_check_test camera_calibration_io_test util_text_test util_json_test eval_label_score_test
+  fuzz_regression_test)
 sanitized() {
   local dir=${ASAN_BUILD_DIR:-build-asan}
   local launcher=()
