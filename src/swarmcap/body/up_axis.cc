@@ -22,6 +22,14 @@ Eigen::Matrix3d UpAxis::YUpFromLab() const {
   return r;
 }
 
+bool ParseUpAxis(const std::string& name, UpAxis* out) {
+  if (name.size() != 2 || (name[0] != '+' && name[0] != '-') || name[1] < 'x' || name[1] > 'z') return false;
+  out->axis = name[1] - 'x';
+  out->negative = name[0] == '-';
+  out->found = true;
+  return true;
+}
+
 UpAxis DominantAxis(const Eigen::Vector3d& up) {
   UpAxis a;
   if (!up.allFinite() || up.squaredNorm() == 0.0) return a;

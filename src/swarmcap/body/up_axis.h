@@ -23,6 +23,10 @@ struct UpAxis {
   Eigen::Matrix3d YUpFromLab() const;
 };
 
+// The axis named "+x", "-x", "+y", "-y", "+z" or "-z" (found = true);
+// false, and *out untouched, for any other text.
+bool ParseUpAxis(const std::string& name, UpAxis* out);
+
 // The dominant axis of `up` with its sign; +y (found = false) for a zero or
 // non-finite vector.
 UpAxis DominantAxis(const Eigen::Vector3d& up);

@@ -14,6 +14,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "swarmcap/body/up_axis.h"
 #include "swarmcap/eval/label_score.h"
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/exe/pipeline.h"
@@ -51,20 +52,9 @@ void ParseRange(const std::string& text, int lo, int hi, const std::string& what
 
 // The whole-axis rotation taking the named up axis ("+y", "-z", ...) to +Y.
 Eigen::Matrix3d UpToY(const std::string& up) {
-  if (up.size() != 2 || (up[0] != '+' && up[0] != '-') || std::string("xyz").find(up[1]) == std::string::npos) {
-    throw UsageError("--up must be one of +x -x +y -y +z -z, got " + QuoteInput(up));
-  }
-  const int axis = up[1] - 'x';
-  const double s = up[0] == '-' ? -1.0 : 1.0;
-  Eigen::Matrix3d r;
-  if (axis == 1) {
-    r = Eigen::Vector3d(s, s, 1).asDiagonal();
-  } else if (axis == 2) {
-    r << 1, 0, 0, 0, 0, s, 0, -s, 0;
-  } else {
-    r << 0, -s, 0, s, 0, 0, 0, 0, 1;
-  }
-  return r;
+  UpAxis axis;
+  if (!ParseUpAxis(up, &axis)) throw UsageError("--up must be one of +x -x +y -y +z -z, got " + QuoteInput(up));
+  return axis.YUpFromLab();
 }
 
 // The points to label, their truth and the rows they are in labels.csv.

@@ -94,15 +94,11 @@ SubjectInputs ReadSubjectInputs(const std::string& take_dir, const std::string& 
 Eigen::Matrix3d YUpFromTakeWorld(const TakeInfo& info, const std::string& take_dir) {
   if (!info.placement.is_object() || !info.placement.contains("rig_up_axis")) return Eigen::Matrix3d::Identity();
   const nlohmann::json& j = info.placement["rig_up_axis"];
-  const std::string up = j.is_string() ? j.get<std::string>() : "";
-  if (up.size() != 2 || (up[0] != '+' && up[0] != '-') || std::string("xyz").find(up[1]) == std::string::npos) {
+  UpAxis axis;
+  if (!j.is_string() || !ParseUpAxis(j.get<std::string>(), &axis)) {
     throw InputError(take_dir + "/take.json", 0, "placement.rig_up_axis",
                      "expected one of +x -x +y -y +z -z, got " + QuoteInput(j.dump()));
   }
-  UpAxis axis;
-  axis.axis = up[1] - 'x';
-  axis.negative = up[0] == '-';
-  axis.found = true;
   return axis.YUpFromLab();
 }
 
