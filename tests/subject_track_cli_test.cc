@@ -3,6 +3,7 @@
 // and the tracking, and labels.csv against the take's true labels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +111,20 @@ TEST_F(SubjectTrackCliTest, FitIsTheSubjectsFloor) {
   EXPECT_FALSE(NamesMarker(markers, "l_knee"));
   const nlohmann::json summary = nlohmann::json::parse(std::ifstream(out + "/summary.json"));
   EXPECT_EQ(summary["subject"]["markers_in_take"].get<int>(), 39);
+  // The labelling floor: every detection labelled by the fit's projections,
+  // scored against the take's true labels (in summary.json and --json).
+  const std::map<int, std::string> truth = ReadRowLabels(dir_ + "/take/detection_labels.csv");
+  const std::map<int, std::string> floor = ReadRowLabels(out + "/labels.csv");
+  ASSERT_EQ(floor.size(), truth.size());
+  const double f1 = F1(floor, truth);
+  EXPECT_GT(f1, 0.97);
+  EXPECT_NEAR(summary["label_floor"]["f1"].get<double>(), f1, 1e-9);
+  EXPECT_NEAR(j["label_floor"]["f1"].get<double>(), f1, 1e-9);
+  EXPECT_EQ(summary["labels"]["match_px"].get<double>(), 12.0);
+  EXPECT_EQ(RunCli("fit --take " + dir_ + "/take --subject " + dir_ + "/subject --match-px 0 --out " + dir_ + "/e0")
+                .code,
+            2);
+  EXPECT_FALSE(fs::exists(dir_ + "/e0"));
 }
 
 TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
@@ -138,7 +153,38 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     EXPECT_GT(F1(labels, truth), 0.97) << init;
     EXPECT_TRUE(NamesMarker(ReadLines(out + "/markers.csv"), "LFHD"));
     EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
+    // markers.c3d: the tracked markers, labelled, in millimetres; LFHD of
+    // the first tracked frame as markers.csv has it.
+    const C3dData c3d = ReadC3d(out + "/markers.c3d");
+    EXPECT_EQ(c3d.num_frames, 30);
+    EXPECT_EQ(c3d.num_points, 39);
+    EXPECT_EQ(c3d.units, "mm");
+    EXPECT_EQ(c3d.first_frame, 1);  // take frame 0 (C3D frame = take frame + 1)
+    const auto lfhd = std::find(c3d.labels.begin(), c3d.labels.end(), "LFHD");
+    ASSERT_NE(lfhd, c3d.labels.end());
+    for (const std::string& l : ReadLines(out + "/markers.csv")) {
+      if (l.rfind("0,LFHD,", 0) != 0) continue;
+      std::stringstream ss(l.substr(7));
+      double x = 0;
+      char comma = 0;
+      ss >> x >> comma;
+      EXPECT_NEAR(c3d.xyz[3 * c3d.Index(0, static_cast<int>(lfhd - c3d.labels.begin()))], 1000.0 * x, 1e-2);
+    }
+    EXPECT_FALSE(c3d.Missing(0, static_cast<int>(lfhd - c3d.labels.begin())));
   }
+  // No refinement passes: the projections' labels alone (not better here).
+  const std::string plain = dir_ + "/track_plain";
+  ASSERT_EQ(RunCli("track --take " + dir_ + "/take --subject " + dir_ + "/subject --init truth --label-passes 0 "
+                   "--quiet --out " + plain)
+                .code,
+            0);
+  EXPECT_GT(F1(ReadRowLabels(plain + "/labels.csv"), truth), 0.97);
+  EXPECT_EQ(RunCli("track --take " + dir_ + "/take --label-passes 1 --quiet --out " + dir_ + "/e7").code, 2);
+  EXPECT_EQ(RunCli("track --take " + dir_ + "/take --subject " + dir_ + "/subject --label-passes 11 --quiet --out " +
+                   dir_ + "/e8")
+                .code,
+            2);
+  EXPECT_FALSE(fs::exists(dir_ + "/e8"));
 }
 
 TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {

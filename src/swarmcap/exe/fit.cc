@@ -17,6 +17,7 @@ void AddFitCommand(CLI::App& app) {
   struct Args {
     std::string take, out, mapping, subject;
     std::string lock_rule = "clip-mean";
+    double match_px = 12.0;
     bool json = false, force = false, from_detections = false;
   };
   auto a = std::make_shared<Args>();
@@ -36,16 +37,23 @@ void AddFitCommand(CLI::App& app) {
       "--subject", a->subject,
       "a calibrated subject (folder of `swarmcap subject`): fit its model and markers to the labelled markers of a "
       "take of recorded markers (synth --markers): the subject's oracle floor");
+  CLI::Option* match_px = cmd->add_option(
+      "--match-px", a->match_px,
+      "with --subject: the match radius (undistorted px, (0, 1000]) of labels.csv, the detections labelled by the "
+      "fit's projections (track --subject's rule; its summary.json labels.match_px)")
+      ->capture_default_str();
   cmd->add_flag("--json", a->json, "print the fit's evaluation as JSON");
   AddForceFlag(cmd, &a->force);
   CLI::Option* lock_rule = cmd->get_option("--lock-rule");
   CLI::Option* mapping = cmd->get_option("--mapping");
-  cmd->callback([a, subject, lock_rule, mapping] {
+  cmd->callback([a, subject, lock_rule, mapping, match_px] {
     if (subject->count() > 0 && (a->from_detections || lock_rule->count() > 0 || mapping->count() > 0)) {
       throw UsageError("fit --subject: --from-detections, --lock-rule and --mapping are for takes of the 19 markers");
     }
+    if (subject->count() == 0 && match_px->count() > 0) throw UsageError("fit: --match-px goes with --subject");
     const FitReport r = subject->count() > 0
-                            ? FitSubjectToFolder(a->take, a->subject, a->out, OutputRule{"fit", a->force, {}})
+                            ? FitSubjectToFolder(a->take, a->subject, a->out, OutputRule{"fit", a->force, {}},
+                                                 a->match_px)
                             : FitToFolder(a->take, a->out, a->mapping,
                                           a->lock_rule == "rest" ? LockRule::kRest : LockRule::kClipMean,
                                           a->from_detections, OutputRule{"fit", a->force, {}});
@@ -60,11 +68,18 @@ void AddFitCommand(CLI::App& app) {
       j["max_frame_mean_mm"] = MaxFrameError(r.eval);
       j["median_ms"] = r.median_ms;
       if (subject->count() == 0) j["lock_rule"] = a->lock_rule;
+      if (r.label_floor) j["label_floor"] = LabelEvalToJson(*r.label_floor);
       std::printf("%s\n", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
       return;
     }
     fmt::print("{} of {}: {} frames, mean {:.2f} mm, max over frames {:.2f} mm (median {:.3f} ms/frame)\n",
                what, a->take, r.frames, r.eval.mean_mm, MaxFrameError(r.eval), r.median_ms);
+    if (r.label_floor) {
+      const LabelScore& s = r.label_floor->total;
+      fmt::print("labelling floor (detections labelled by the fit's projections, labels.csv): precision {:.4f}, "
+                 "recall {:.4f}, F1 {:.4f}\n",
+                 s.precision(), s.recall(), s.f1());
+    }
   });
 }
 

@@ -1,6 +1,7 @@
 // Steps shared by the verbs (synth, fit, eval) and the demo that chains them.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -8,6 +9,7 @@
 
 #include "swarmcap/body/body_model.h"
 #include "swarmcap/body/marker_set.h"
+#include "swarmcap/eval/label_score.h"
 #include "swarmcap/eval/metrics.h"
 #include "swarmcap/synth/synthesize.h"
 #include "swarmcap/track/oracle_fit.h"
@@ -39,6 +41,10 @@ struct FitReport {
   double median_ms = 0;
   EvalResult eval;  // the fit against truth: the oracle floor
   bool has_eval = true;
+  // fit --subject on a take with detection_labels.csv: the labelling
+  // floor, the detections labelled by the fit's projections (labels.csv)
+  // against their true labels.
+  std::optional<LabelEvalResult> label_floor;
 };
 // frames, mean_rms_mm and median_ms of a fit (eval left to the caller).
 FitReport FitReportOf(const OracleFitResult& fit);
@@ -68,20 +74,27 @@ TrackReport TrackToFolder(const std::string& take_dir, const std::string& out_di
 // take, for a missing subject.json or truth.csv; UsageError for a take of
 // the 19 virtual markers.
 // fit --subject: the model fitted to the labelled markers of every frame
-// (markers missing in a frame left out): the subject's oracle floor.
+// (markers missing in a frame left out): the subject's oracle floor. It
+// also writes labels.csv, every detection labelled by the fit's projected
+// markers by track --subject's rule (match radius match_px, undistorted
+// px), and scores it against detection_labels.csv when the take has one:
+// the ambiguity floor of labelling the 2-D detections.
 FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_dir, const std::string& out_dir,
-                             const OutputRule& rule = OutputRule{"fit"});
+                             const OutputRule& rule = OutputRule{"fit"}, double match_px = 12.0);
 // track --subject: tracks the take's 2-D detections with the subject's
 // model (init truth: the fit of the first frame's labelled markers; auto:
 // the first frame's triangulated points labelled with the subject
 // (subject/label_points.h) and fitted, else the heading search of init.h)
 // and writes the track folder plus labels.csv (`row,marker` for every data
 // row of detections.csv: the marker it was matched to under the tracked
-// pose, empty for a ghost or an unused detection).
+// pose, empty for a ghost or an unused detection; label_passes: the
+// refinement passes of track/detection_labels.h) and markers.c3d (the
+// tracked markers as a labelled C3D, millimetres, the take's world).
+inline constexpr int kDefaultLabelPasses = 3;
 TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_dir,
                                  const std::string& out_dir, const TrackerOptions& options, bool quiet,
                                  const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"},
-                                 const FrameRange& frames = {});
+                                 const FrameRange& frames = {}, int label_passes = kDefaultLabelPasses);
 
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);

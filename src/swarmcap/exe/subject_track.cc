@@ -14,9 +14,12 @@
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/body/up_axis.h"
 #include "swarmcap/exe/pipeline.h"
+#include "swarmcap/io/c3d.h"
+#include "swarmcap/io/marker_export.h"
 #include "swarmcap/io/marker_take.h"
 #include "swarmcap/likelihood/frame_points.h"
 #include "swarmcap/subject/label_points.h"
+#include "swarmcap/track/detection_labels.h"
 #include "swarmcap/track/oracle_fit.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/progress.h"
@@ -194,61 +197,26 @@ SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel
   return out;
 }
 
-// labels.csv: every detection's marker under the tracked poses. Per frame
-// and view, the (marker, detection) pairs closer than match_px (undistorted
-// pixels) are taken nearest first, one-to-one; a detection left over is a
-// ghost (-1). labels[frame * views + view][k], as DetectionLabels.
-std::vector<std::vector<int>> LabelDetections(const Take& take, const MarkerTrack& markers, double match_px) {
-  const int nv = take.detections.num_views();
-  std::vector<std::vector<int>> labels(static_cast<size_t>(take.detections.num_frames()) * nv);
-  for (int f = 0; f < take.detections.num_frames(); ++f) {
-    for (int v = 0; v < nv; ++v) labels[static_cast<size_t>(f) * nv + v].assign(take.detections.At(f, v).cols(), -1);
+// The label name of every data row (slots: DetectionRowSlots), "" for -1.
+std::vector<std::string> RowLabelNames(const std::vector<std::pair<int, int>>& slots,
+                                       const std::vector<std::vector<int>>& labels,
+                                       const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  out.reserve(slots.size());
+  for (const auto& [slot, index] : slots) {
+    const int m = labels[static_cast<size_t>(slot)][static_cast<size_t>(index)];
+    out.push_back(m >= 0 ? names[static_cast<size_t>(m)] : std::string());
   }
-  FrameObservations obs;
-  obs.SetRig(take.rig);
-  struct Pair {
-    double d2;
-    int marker, detection;
-  };
-  std::vector<Pair> pairs;
-  std::vector<char> marker_used, detection_used;
-  const double gate2 = match_px * match_px;
-  for (int i = 0; i < markers.size(); ++i) {
-    const int f = markers.frames[i];
-    if (f < 0 || f >= take.detections.num_frames()) continue;
-    obs.SetFrame(take.detections, f);
-    const Eigen::Matrix3Xd& x = markers.positions[i];
-    for (int v = 0; v < nv; ++v) {
-      const Eigen::Matrix2Xd& det = obs.undistorted(v);
-      pairs.clear();
-      for (int m = 0; m < x.cols(); ++m) {
-        Eigen::Vector2d px;
-        if (!x.col(m).allFinite() || !obs.Project(v, Eigen::Vector3d(x.col(m)), &px)) continue;
-        for (int k = 0; k < det.cols(); ++k) {
-          const double d2 = (det.col(k) - px).squaredNorm();
-          if (d2 <= gate2) pairs.push_back({d2, m, k});
-        }
-      }
-      std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-        return a.d2 < b.d2 || (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.detection < b.detection)));
-      });
-      marker_used.assign(x.cols(), 0);
-      detection_used.assign(det.cols(), 0);
-      std::vector<int>& out = labels[static_cast<size_t>(f) * nv + v];
-      for (const Pair& p : pairs) {
-        if (marker_used[p.marker] || detection_used[p.detection]) continue;
-        marker_used[p.marker] = detection_used[p.detection] = 1;
-        out[p.detection] = p.marker;
-      }
-    }
-  }
-  return labels;
+  return out;
 }
 
 }  // namespace
 
 FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_arg, const std::string& out_dir,
-                             const OutputRule& rule) {
+                             const OutputRule& rule, double match_px) {
+  if (!(match_px > 0.0 && match_px <= 1000.0)) {
+    throw UsageError(fmt::format("--match-px must be in (0, 1000] px, got {:g}", match_px));
+  }
   OutputRule r = rule;
   r.inputs.push_back(take_dir);
   r.inputs.push_back(subject_arg);
@@ -263,8 +231,22 @@ FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& sub
   OracleFitResult fit = FitTakeToTruth(take, model);
   fit.poses.names = model.param_names();
   fit.markers.names = model.marker_names();
+  // The ambiguity floor of 2-D labelling: the detections labelled by the
+  // oracle fit's projections, by track --subject's rule.
+  DetectionLabelOptions label_options;
+  label_options.match_px = match_px;
+  const std::vector<std::vector<int>> labels = LabelDetections(take.rig, take.detections, fit.markers, label_options);
+  const std::vector<std::pair<int, int>> slots = DetectionRowSlots(
+      take_dir + "/detections.csv", take.info.num_frames, static_cast<int>(take.info.views.size()));
   for (Eigen::Matrix3Xd& x : fit.markers.positions) x = yup.transpose() * x;  // the take's world
   FitReport report = FitReportOf(fit);
+  std::error_code ec;
+  const std::string true_labels = take_dir + "/detection_labels.csv";
+  if (fs::exists(true_labels, ec)) {
+    report.label_floor =
+        ScoreRowLabels(RowLabelNames(slots, labels, model.marker_names()),
+                       ReadRowLabelsCsv(true_labels, static_cast<long>(slots.size()), take_dir + "/detections.csv"));
+  }
   EvalOptions eo;
   eo.truth_label = take_dir + "/truth.csv";
   eo.estimate_label = "fit";
@@ -284,16 +266,23 @@ FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& sub
   summary["frames"] = report.frames;
   summary["median_ms"] = report.median_ms;
   summary["eval"] = EvalResultToJson(report.eval);
+  summary["labels"] = {{"file", "labels.csv"}, {"match_px", match_px}};
+  if (report.label_floor) summary["label_floor"] = LabelEvalToJson(*report.label_floor);
   std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
   WriteEstimateFiles(out, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
+  WriteRowLabelsCsv(out.Path("labels.csv"), slots, labels, model.marker_names());
   out.Commit();
   return report;
 }
 
 TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_arg,
                                  const std::string& out_dir, const TrackerOptions& options_in, bool quiet,
-                                 const SmootherOptions& smoother, const OutputRule& rule, const FrameRange& frames) {
+                                 const SmootherOptions& smoother, const OutputRule& rule, const FrameRange& frames,
+                                 int label_passes) {
   std::string error;
+  if (label_passes < 0 || label_passes > 10) {
+    throw UsageError(fmt::format("--label-passes must be in 0..10, got {}", label_passes));
+  }
   if (!options_in.IsValid(&error)) throw UsageError(error);
   if (!smoother.IsValid(&error)) throw UsageError(error);
   if (options_in.init != "truth" && options_in.init != "auto") {
@@ -344,20 +333,30 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   }
   report.summary["subject"] = SubjectJson(in);
   report.summary["yup_from_take_world"] = Matrix3Json(yup);
-  const double match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
-  const std::vector<std::vector<int>> labels = LabelDetections(take, report.result.markers, match_px);
+  DetectionLabelOptions label_options;
+  label_options.match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
+  label_options.refine_passes = label_passes;
+  const std::vector<std::vector<int>> labels =
+      LabelDetections(take.rig, take.detections, report.result.markers, label_options);
   long labelled = 0, total = 0;
   for (const std::vector<int>& l : labels) {
     total += static_cast<long>(l.size());
     for (int m : l) labelled += m >= 0 ? 1 : 0;
   }
-  report.summary["labels"] = {{"file", "labels.csv"}, {"match_px", match_px}, {"labelled", labelled},
+  report.summary["labels"] = {{"file", "labels.csv"},         {"match_px", label_options.match_px},
+                              {"refine_passes", label_passes}, {"labelled", labelled},
                               {"detections", total}};
   for (Eigen::Matrix3Xd& x : report.result.markers.positions) x = yup.transpose() * x;  // the take's world
+  report.summary["c3d"] = {{"file", "markers.c3d"}, {"units", "mm"}};
   WriteTrackFiles(out, report.result, report.motion, report.summary);
   const std::vector<std::pair<int, int>> slots = DetectionRowSlots(
       take_dir + "/detections.csv", take.info.num_frames, static_cast<int>(take.info.views.size()));
   WriteRowLabelsCsv(out.Path("labels.csv"), slots, labels, model.marker_names());
+  // The tracked markers as a labelled C3D (what Vicon, Qualisys, Visual3D
+  // and OpenSim open), on the take's frame grid.
+  const MarkerTable table =
+      MarkerTableFromTrack(report.result.markers, take.info.fps, out.Path("markers.csv"));
+  WriteC3d(C3dFromMarkerTable(table, "mm"), out.Path("markers.c3d"));
   out.Commit();
   return report;
 }

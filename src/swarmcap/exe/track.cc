@@ -71,6 +71,7 @@ void AddTrackCommand(CLI::App& app) {
     std::string noise_px = "auto";
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
+    int label_passes = kDefaultLabelPasses;
     bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
     bool strict = false, no_reinit = false, limb_hypotheses = false, no_limb_hypotheses = false;
@@ -203,7 +204,12 @@ void AddTrackCommand(CLI::App& app) {
   CLI::Option* subject_option = cmd->add_option(
       "--subject", a->subject,
       "a calibrated subject (folder of `swarmcap subject`): track a take of recorded markers (synth --markers) "
-      "with its model and markers; also writes labels.csv");
+      "with its model and markers; also writes labels.csv and markers.c3d");
+  CLI::Option* label_passes_option =
+      cmd->add_option("--label-passes", a->label_passes,
+                      "with --subject: passes (0..10) that relabel the detections with each marker's measured offset "
+                      "from the model (triangulated from its labels, running median over +-15 frames; track/detection_labels.h)")
+          ->capture_default_str();
   cmd->add_flag("--strict", a->strict, "exit with status 4 when any frame is lost (the output is still written)");
   cmd->add_flag("--no-reinit", a->no_reinit, "never re-initialise a lost body from the detections");
   cmd->add_option("--match-px", o.quality.match_px, "quality: a marker matches a detection this close (px)")
@@ -214,7 +220,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress (a bar on a terminal, otherwise a line every 5 s with the time left)");
   AddForceFlag(cmd, &a->force);
-  cmd->callback([a, smooth_option, mapping_option, subject_option] {
+  cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option] {
     TrackerOptions& opt = a->options;
     for (int s = 0; s < kNumPartitions - 1; ++s) {
       opt.particles[s] = a->particles;
@@ -243,8 +249,9 @@ void AddTrackCommand(CLI::App& app) {
     ParseFrameRange(a->frames, &frames.begin, &frames.end);
     const bool with_subject = subject_option->count() > 0;
     if (with_subject && mapping_option->count() > 0) throw UsageError("track --subject: --mapping is for takes of the 19 markers");
+    if (!with_subject && label_passes_option->count() > 0) throw UsageError("track: --label-passes goes with --subject");
     const TrackReport r = with_subject ? TrackSubjectToFolder(a->take, a->subject, a->out, opt, a->quiet, smooth,
-                                                              OutputRule{"track", a->force, {}}, frames)
+                                                              OutputRule{"track", a->force, {}}, frames, a->label_passes)
                                        : TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth,
                                                        OutputRule{"track", a->force, {}}, frames);
     WarnAboutQuality(r);
@@ -277,7 +284,7 @@ void AddTrackCommand(CLI::App& app) {
                  r.warnings.lines.size());
     }
     fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json{})\n", a->out,
-               with_subject ? " labels.csv" : "");
+               with_subject ? " labels.csv markers.c3d" : "");
     if (a->strict && lost > 0) throw CommandExit{kExitLost};
   });
 }

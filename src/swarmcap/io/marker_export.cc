@@ -40,7 +40,11 @@ MarkerTable MarkerTableFromTrack(const MarkerTrack& track, double fps, const std
   SWARMCAP_CHECK(fps > 0.0);
   MarkerTable t;
   t.fps = fps;
-  for (int i = 0; i < kNumMarkers; ++i) t.names.emplace_back(MarkerName(i));
+  if (track.names.empty()) {
+    for (int i = 0; i < kNumMarkers; ++i) t.names.emplace_back(MarkerName(i));
+  } else {
+    t.names = track.names;  // a subject's markers
+  }
   if (track.size() == 0) return t;
   const auto [lo, hi] = std::minmax_element(track.frames.begin(), track.frames.end());
   const long span = static_cast<long>(*hi) - static_cast<long>(*lo) + 1;
@@ -49,7 +53,7 @@ MarkerTable MarkerTableFromTrack(const MarkerTrack& track, double fps, const std
                                                    track.size()));
   }
   t.first_frame = *lo;
-  t.positions.assign(static_cast<size_t>(span), Eigen::Matrix3Xd::Constant(3, kNumMarkers, kNaN));
+  t.positions.assign(static_cast<size_t>(span), Eigen::Matrix3Xd::Constant(3, track.num_markers(), kNaN));
   for (int i = 0; i < track.size(); ++i) {
     t.positions[static_cast<size_t>(track.frames[i] - *lo)] = track.positions[i];
   }

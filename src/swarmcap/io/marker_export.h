@@ -25,7 +25,8 @@ struct MarkerTable {
   int rows() const { return static_cast<int>(positions.size()); }
 };
 
-// The track (markers.csv: the 19 named markers) on the grid from its
+// The track (markers.csv: the 19 named markers, or the track's names: a
+// subject's markers) on the grid from its
 // smallest to its largest frame id; a frame the track lacks is a row of
 // missing samples. Throws InputError naming `file` when the frame ids span
 // far more frames than the track has rows (more than 2 x rows + 1000).

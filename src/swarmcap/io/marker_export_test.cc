@@ -100,5 +100,22 @@ TEST(MarkerExport, TrackGridFillsGapsAndBoundsTheSpan) {
   EXPECT_THROW(MarkerTableFromTrack(track, 25.0, "m.csv"), InputError);
 }
 
+TEST(MarkerExport, ASubjectsTrackKeepsItsNames) {
+  MarkerTrack track;
+  track.names = {"LFHD", "RFHD", "C7"};
+  track.frames = {0, 2};
+  track.positions = {Eigen::Matrix3Xd::Zero(3, 3), Eigen::Matrix3Xd::Ones(3, 3)};
+  const MarkerTable t = MarkerTableFromTrack(track, 100.0, "m.csv");
+  EXPECT_EQ(t.names, track.names);
+  ASSERT_EQ(t.rows(), 3);
+  EXPECT_EQ(t.positions[1].cols(), 3);
+  EXPECT_TRUE(std::isnan(t.positions[1](0, 2)));
+  const C3dData c = C3dFromMarkerTable(t, "mm");
+  EXPECT_EQ(c.num_points, 3);
+  EXPECT_EQ(c.labels, track.names);
+  EXPECT_EQ(c.xyz[3 * c.Index(2, 2)], 1000.0f);
+  EXPECT_TRUE(c.Missing(1, 0));
+}
+
 }  // namespace
 }  // namespace swarmcap
