@@ -30,6 +30,7 @@ StageEvaluator::StageEvaluator(const BodyModel& model, const Likelihood& likelih
   SWARMCAP_CHECK(model.num_markers() <= kMaxMarkers);
   stage_params_.reserve(kNumBodyParams);
   moved_markers_.reserve(model.num_markers());
+  free_markers_.reserve(model.num_markers());
   base_scores_.assign(model.num_markers(), 0.0);
   scores_.assign(model.num_markers(), 0.0);
   all_markers_ = std::span<const int>(kAllMarkers.data(), model.num_markers());
@@ -57,8 +58,11 @@ void StageEvaluator::SetStage(std::span<const int> params) {
   chain_mask_ = chain;
   if (rigid_root_ && has_base_) PrepareRigidRoot(model_, base_, chain_mask_, &rigid_);
   moved_markers_.clear();
+  free_markers_.clear();
   for (int m = 0; m < model_.num_markers(); ++m) {
-    if (mask & (1u << model_.marker_joint(m))) moved_markers_.push_back(m);
+    const uint32_t bit = 1u << model_.marker_joint(m);
+    if (mask & bit) moved_markers_.push_back(m);
+    if ((rigid_root_ ? chain : mask) & bit) free_markers_.push_back(m);
   }
   work_matches_base_ = false;
 }

@@ -59,6 +59,10 @@ class StageEvaluator {
   double EvaluateFull(const Eigen::VectorXd& q);
 
   const std::vector<int>& moved_markers() const { return moved_markers_; }
+  // The markers Evaluate moves other than rigidly with the root: the
+  // chain's with the root in the stage, else every moved marker. The rest
+  // keep their base positions or move with the root (PointPriorStage).
+  const std::vector<int>& free_markers() const { return free_markers_; }
   long evaluations() const { return evaluations_; }
   const BodyData& last_data() const { return work_; }
   // Per-marker scores of the last Evaluate / EvaluateFull (SetBase: the base's).
@@ -71,6 +75,7 @@ class StageEvaluator {
   const FrameObservations& obs_;
   std::vector<int> stage_params_;
   std::vector<int> moved_markers_;
+  std::vector<int> free_markers_;
   std::span<const int> all_markers_;  // 0 .. model.num_markers() - 1
   BodyData base_;
   BodyData work_;

@@ -9,6 +9,7 @@
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/likelihood/likelihood_test_util.h"
+#include "swarmcap/likelihood/point_prior.h"
 #include "swarmcap/util/random.h"
 
 // Counts heap allocations of the calling thread while enabled: malloc is
@@ -128,10 +129,68 @@ TEST(StageEvaluator, MovedMarkersFollowThePartitions) {
   EXPECT_EQ(eval.moved_markers(), (std::vector<int>{kLShoulder, kLElbow, kLWrist, kLHand}));
   std::vector<int> root_arm = {0, 1, 2, 3, 4, 5};
   for (int p : model.partitions()[left_arm].params) root_arm.push_back(p);
+  EXPECT_EQ(eval.free_markers(), eval.moved_markers());
   eval.SetStage(root_arm);
   EXPECT_EQ(static_cast<int>(eval.moved_markers().size()), kNumMarkers);
+  // With the root, only the arm's markers move other than rigidly.
+  EXPECT_EQ(eval.free_markers(), (std::vector<int>{kLShoulder, kLElbow, kLWrist, kLHand}));
   eval.SetStage(std::vector<int>{});
   EXPECT_TRUE(eval.moved_markers().empty());
+  EXPECT_TRUE(eval.free_markers().empty());
+}
+
+// The point prior of a stage's evaluations (PointPriorStage at the
+// stage's base, with its free markers) is the full scan's, bit for bit,
+// and allocates nothing.
+TEST(StageEvaluator, PointPriorStageEqualsTheFullScanOnEveryStage) {
+  const auto& fx = Fixture();
+  const BodyModel& model = *fx.model;
+  FrameObservations obs;
+  obs.SetRig(fx.take.rig);
+  obs.SetFrame(fx.take.detections, 2);
+  const auto lik = MakeLikelihood({});
+  StageEvaluator eval(model, *lik, obs);
+  // The points: the truth's markers, jittered, and a few ghosts.
+  BodyData truth(model);
+  ForwardKinematics(model, fx.TruthPose(2), &truth);
+  Rng rng(5);
+  Eigen::Matrix3Xd points(3, model.num_markers() + 4);
+  for (Eigen::Index p = 0; p < points.cols(); ++p) {
+    const Eigen::Vector3d jitter(rng.Normal(), rng.Normal(), rng.Normal());
+    points.col(p) = p < model.num_markers() ? Eigen::Vector3d(truth.markers.col(p) + 0.01 * jitter)
+                                             : Eigen::Vector3d(truth.markers.col(0) + 0.5 * jitter);
+  }
+  PointPrior prior;
+  prior.Set(points, 0.02, 1.0, 10.0);
+  PointPriorStage stage;
+  for (const auto& [name, params] : Stages(model)) {
+    for (const double step : {0.01, 0.2}) {
+      Eigen::VectorXd q = fx.TruthPose(2);
+      eval.SetStage(params);
+      eval.SetBase(q);
+      stage.SetBase(prior, eval.last_data().markers, eval.free_markers());
+      EXPECT_EQ(stage.Cost(prior, eval.last_data().markers), prior.Cost(eval.last_data().markers)) << name;
+#if SWARMCAP_COUNT_MALLOC
+      g_allocations = 0;
+#endif
+      for (int trial = 0; trial < 10; ++trial) {
+        Eigen::VectorXd x = q;
+        for (const int p : params) x[p] += step * (p < 3 ? 0.3 : 1.0) * rng.Normal();
+        eval.Evaluate(x);
+#if SWARMCAP_COUNT_MALLOC
+        g_count_allocations = true;
+#endif
+        const double staged = stage.Cost(prior, eval.last_data().markers);
+#if SWARMCAP_COUNT_MALLOC
+        g_count_allocations = false;
+#endif
+        ASSERT_EQ(staged, prior.Cost(eval.last_data().markers)) << name << " step " << step << " trial " << trial;
+      }
+#if SWARMCAP_COUNT_MALLOC
+      EXPECT_EQ(g_allocations, 0) << name;
+#endif
+    }
+  }
 }
 
 TEST(StageEvaluator, CountsEvaluationsAndMatchesTheLikelihoodCost) {

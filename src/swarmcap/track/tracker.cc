@@ -243,7 +243,7 @@ class Tracker::StageObjective : public Objective {
   double Evaluate(const Eigen::VectorXd& x, int thread) override {
     StageEvaluator& e = *tracker_.evaluators_[thread];
     double cost = e.Evaluate(x);
-    if (tracker_.prior_weight_ > 0.0) cost += tracker_.PointPriorCost(e.last_data());
+    if (tracker_.prior_.active()) cost += tracker_.prior_stages_[thread].Cost(tracker_.prior_, e.last_data().markers);
     if (tracker_.motion_prior_.active()) {
       cost += tracker_.motion_prior_.Cost(e.last_data().markers, tracker_.motion_markers_[tracker_.stage_]);
     }
@@ -256,46 +256,7 @@ class Tracker::StageObjective : public Objective {
 
 void Tracker::SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight) {
   SWARMCAP_CHECK(scale_m > 0.0);
-  prior_points_ = points;
-  // The coordinates by axis (x of every point, then y, then z), so that
-  // PointPriorCost's loop over points vectorises.
-  const Eigen::Index n = points.cols();
-  prior_soa_.resize(3 * static_cast<size_t>(n));
-  for (Eigen::Index p = 0; p < n; ++p) {
-    for (int a = 0; a < 3; ++a) prior_soa_[a * n + p] = points(a, p);
-  }
-  prior_inv_scale2_ = 1.0 / (scale_m * scale_m);
-  prior_weight_ = points.cols() > 0 ? weight : 0.0;
-}
-
-double Tracker::PointPriorCost(const BodyData& data) const {
-  // Per point: the squared distance to its nearest marker (a min, so the
-  // same whatever the order: markers outer, points inner, vectorised, in
-  // chunks of kChunk points on the stack), then the fast log.
-  constexpr int kChunk = 64;
-  const Eigen::Index n = prior_points_.cols();
-  const double* px = prior_soa_.data();
-  const double* py = px + n;
-  const double* pz = py + n;
-  double sum = 0.0;
-  for (Eigen::Index first = 0; first < n; first += kChunk) {
-    const int count = static_cast<int>(std::min<Eigen::Index>(kChunk, n - first));
-    double best[kChunk];
-    for (int i = 0; i < count; ++i) best[i] = std::numeric_limits<double>::infinity();
-    for (int m = 0; m < model_.num_markers(); ++m) {
-      const double mx = data.markers(0, m), my = data.markers(1, m), mz = data.markers(2, m);
-      for (int i = 0; i < count; ++i) {
-        const double dx = mx - px[first + i], dy = my - py[first + i], dz = mz - pz[first + i];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        best[i] = d2 < best[i] ? d2 : best[i];
-      }
-    }
-    for (int i = 0; i < count; ++i) {
-      const double x = best[i] * prior_inv_scale2_;
-      sum += x < std::numeric_limits<double>::infinity() ? internal::Log1pNonNegative(x) : std::log1p(x);
-    }
-  }
-  return prior_weight_ * sum / std::max(static_cast<double>(n), options_.point_prior_full_points);
+  prior_.Set(points, scale_m, weight, options_.point_prior_full_points);
 }
 
 Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const TrackerOptions& options)
@@ -367,6 +328,7 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
   for (int t = 0; t < options.threads; ++t) {
     evaluators_.push_back(std::make_unique<StageEvaluator>(model_, *likelihood_, obs_));
   }
+  prior_stages_.resize(options.threads);
 }
 
 Tracker::~Tracker() = default;
@@ -454,8 +416,8 @@ const std::vector<TriangulatedPoint>& Tracker::frame_points() {
 double Tracker::Cost(const Eigen::VectorXd& q) {
   StageEvaluator& e = *evaluators_[0];
   const double cost = e.EvaluateFull(q);
-  if (prior_weight_ <= 0.0) return cost;
-  return cost + PointPriorCost(e.last_data());
+  if (!prior_.active()) return cost;
+  return cost + prior_.Cost(e.last_data().markers);
 }
 
 double Tracker::SearchStage(int stage, double sigma_scale, uint64_t stream, Eigen::VectorXd* q, long* evaluations) {
@@ -464,9 +426,11 @@ double Tracker::SearchStage(int stage, double sigma_scale, uint64_t stream, Eige
   SWARMCAP_CHECK(sigma_scale > 0.0);
   const Stage& st = stages_[stage];
   stage_ = stage;
-  for (auto& e : evaluators_) {
-    e->SetStage(st.params);
-    e->SetBase(*q);
+  for (size_t t = 0; t < evaluators_.size(); ++t) {
+    StageEvaluator& e = *evaluators_[t];
+    e.SetStage(st.params);
+    e.SetBase(*q);
+    if (prior_.active()) prior_stages_[t].SetBase(prior_, e.last_data().markers, e.free_markers());
   }
   SearchSpace space;
   space.center = *q;
@@ -514,8 +478,8 @@ bool Tracker::Refine(Eigen::VectorXd* q, double* cost) {
 }
 
 bool Tracker::Recenter(Eigen::VectorXd* center, long* evaluations) {
-  if (!options_.recenter || prior_weight_ <= 0.0 || prior_points_.cols() < options_.recenter_min_points) return false;
-  Eigen::VectorXd fitted = FitPoseToPoints(model_, prior_points_, *center, options_.recenter_iterations,
+  if (!options_.recenter || !prior_.active() || prior_.num_points() < options_.recenter_min_points) return false;
+  Eigen::VectorXd fitted = FitPoseToPoints(model_, prior_.points(), *center, options_.recenter_iterations,
                                            options_.recenter_max_pair_m);
   model_.ClampToLimits(&fitted);
   if (!fitted.allFinite()) return false;

@@ -48,6 +48,7 @@
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/likelihood/likelihood.h"
 #include "swarmcap/likelihood/noise.h"
+#include "swarmcap/likelihood/point_prior.h"
 #include "swarmcap/optim/optimizer.h"
 #include "swarmcap/track/init.h"
 #include "swarmcap/track/limb_motion.h"
@@ -364,7 +365,7 @@ class Tracker {
   // so a pose with two limbs on the same detections scores as well as the
   // right one; this term tells them apart. weight <= 0 or no point: off.
   void SetPointPrior(const Eigen::Matrix3Xd& points, double scale_m, double weight);
-  int prior_points() const { return static_cast<int>(prior_points_.cols()); }
+  int prior_points() const { return prior_.num_points(); }
 
   // The limb motion term (limb_motion.h) of the following searches: every
   // marker's predicted position (3 x M, world); weight and scale are
@@ -440,11 +441,10 @@ class Tracker {
   std::unique_ptr<BodyData> refine_data_;
   std::vector<TriangulatedPoint> frame_points_;
   bool frame_points_ready_ = false;  // frame_points_ are the current frame's
-  Eigen::Matrix3Xd prior_points_;
-  std::vector<double> prior_soa_;  // prior_points_ by axis
-  double prior_inv_scale2_ = 0.0;
-  double prior_weight_ = 0.0;
-  double PointPriorCost(const BodyData& data) const;
+  PointPrior prior_;
+  // Per thread: the prior for the current stage's evaluations (SearchStage
+  // prepares it at the stage's base pose; the same cost as prior_.Cost).
+  std::vector<PointPriorStage> prior_stages_;
   LimbMotionPrior motion_prior_;
   std::array<std::vector<int>, kNumPartitions> motion_markers_;
   int stage_ = 0;  // the stage being searched (SearchStage)
