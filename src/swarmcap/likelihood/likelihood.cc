@@ -23,9 +23,14 @@ constexpr int kMaxGridSide = 256;
 // one detection per cell of the detections' box. The nearest grid: half
 // that (about four cells per detection, ~2-3 candidates per cell near the
 // body), at most kMaxNearestCellPx, over the box grown by
-// kNearestMarginCells cells. The gated grid: half the gate, so a cell's
-// list holds the detections within (gate/2 + 2 gate)^2 of it.
+// kNearestMarginCells cells.
 constexpr double kMinCellPx = 8.0;
+// The gated grid: a quarter of the gate (its cells keep only the possible
+// nearest detections, fewer the smaller the cell; at 25 px a cell holds
+// ~1.3 of a 53-marker squat's detections, against ~2 with cells of half
+// the gate), at least kMinGatedCellPx.
+constexpr double kGatedCellsPerGate = 0.25;
+constexpr double kMinGatedCellPx = 4.0;
 constexpr double kMaxNearestCellPx = 48.0;
 constexpr double kNearestMarginCells = 3.0;
 
@@ -121,35 +126,46 @@ class RobustLikelihood final : public Likelihood {
     const int num_views = obs.num_views();
     const double inv_views = 1.0 / num_views;
     const bool fast = obs.gate_px() == gate_;
-    // Views outer (each view's projection and grid stay in registers), in
-    // chunks of up to kNumMarkers (19) markers; d2 < 0 marks a miss.
-    double d2s[kNumMarkers][kMaxLikelihoodViews];
-    int ids[kNumMarkers][kMaxLikelihoodViews];
-    for (size_t first = 0; first < markers.size(); first += kNumMarkers) {
-      const int n = static_cast<int>(std::min<size_t>(kNumMarkers, markers.size() - first));
+    // Views outer, in chunks of up to kChunk markers; d2 < 0 marks a miss.
+    // The chunk's coordinates are gathered by axis once, so that each
+    // view's projection of the whole chunk is one loop the compiler
+    // vectorises (the same arithmetic per marker as
+    // FrameObservations::Project: bit-identical pixels), then the grid
+    // lookups run marker by marker.
+    constexpr int kChunk = 32;
+    double d2s[kChunk][kMaxLikelihoodViews];
+    int ids[kChunk][kMaxLikelihoodViews];
+    double xs[kChunk], ys[kChunk], zs[kChunk];
+    double zc[kChunk], us[kChunk], ws[kChunk];
+    for (size_t first = 0; first < markers.size(); first += kChunk) {
+      const int n = static_cast<int>(std::min<size_t>(kChunk, markers.size() - first));
+      for (int i = 0; i < n; ++i) {
+        const double* x = data.markers.col(markers[first + i]).data();
+        xs[i] = x[0];
+        ys[i] = x[1];
+        zs[i] = x[2];
+      }
       for (int v = 0; v < num_views; ++v) {
         if (fast) {
-          // The same projection as FrameObservations::Project, with P in
-          // registers.
           const std::array<double, 12> p = obs.projection(v);
+          for (int i = 0; i < n; ++i) {
+            // (u, w are not used where zc <= kMinDepthM.)
+            zc[i] = p[8] * xs[i] + p[9] * ys[i] + p[10] * zs[i] + p[11];
+            const double inv_z = 1.0 / zc[i];
+            us[i] = (p[0] * xs[i] + p[1] * ys[i] + p[2] * zs[i] + p[3]) * inv_z;
+            ws[i] = (p[4] * xs[i] + p[5] * ys[i] + p[6] * zs[i] + p[7]) * inv_z;
+          }
           const FrameObservations::GateGrid grid = obs.gate_grid(v);
           for (int i = 0; i < n; ++i) {
-            const double* x = data.markers.col(markers[first + i]).data();
-            const double zc = p[8] * x[0] + p[9] * x[1] + p[10] * x[2] + p[11];
             double d2 = -1.0;
             int id = -1;
-            if (zc > kMinDepthM) {
-              const double inv_z = 1.0 / zc;
-              const double u = (p[0] * x[0] + p[1] * x[1] + p[2] * x[2] + p[3]) * inv_z;
-              const double w = (p[4] * x[0] + p[5] * x[1] + p[6] * x[2] + p[7]) * inv_z;
-              id = grid.Find(u, w, &d2);
-            }
+            if (zc[i] > kMinDepthM) id = grid.Find(us[i], ws[i], &d2);
             d2s[i][v] = id >= 0 ? d2 : -1.0;
             ids[i][v] = id;
           }
         } else {
           for (int i = 0; i < n; ++i) {
-            const double* x = data.markers.col(markers[first + i]).data();
+            const double x[3] = {xs[i], ys[i], zs[i]};
             Eigen::Vector2d px;
             double d2 = -1.0;
             int id = -1;
@@ -419,7 +435,7 @@ void FrameObservations::BuildGatedLists(const Eigen::Matrix2Xd& points, ViewInde
   const double u0 = points.row(0).minCoeff() - reach, u1 = points.row(0).maxCoeff() + reach;
   const double v0 = points.row(1).minCoeff() - reach, v1 = points.row(1).maxCoeff() + reach;
   double cell = grid_cell_px_;
-  if (!(cell > 0.0)) cell = std::max(kMinCellPx, 0.5 * gate_px_);
+  if (!(cell > 0.0)) cell = std::max(kMinGatedCellPx, kGatedCellsPerGate * gate_px_);
   SizeGrid(u0, v0, u1, v1, cell, &g);
   const int cells = g.cols * g.rows;
   const double r2 = gate_px_ * gate_px_ * (1.0 + 1e-12) + 1e-12;  // rounding slack
@@ -458,6 +474,49 @@ void FrameObservations::BuildGatedLists(const Eigen::Matrix2Xd& points, ViewInde
       }
     }
   }
+  // Then each cell keeps only the detections that can be the nearest one
+  // to some point of the cell (as the nearest grid's lists, over the
+  // cell's own gated list: every point of the cell has one of them within
+  // sqrt(r2), so its nearest detection, when within the gate, is on the
+  // list and no farther than that from the cell). A NearestWithin(radius
+  // <= gate) is the nearest detection when that is within the radius, so
+  // the answers stay the same (ties too: every tied detection passes) and
+  // a query scans ~1.3 candidates instead of ~2-5 (a 53-marker squat).
+  // Compacted in place, in detection order.
+  int write = 0;
+  for (int c = 0; c < cells; ++c) {
+    const int begin = g.start[c], end = g.start[c + 1];
+    g.start[c] = write;
+    if (end - begin <= 1) {
+      for (int k = begin; k < end; ++k, ++write) {
+        g.index[write] = g.index[k];
+        g.xy[2 * write] = g.xy[2 * k];
+        g.xy[2 * write + 1] = g.xy[2 * k + 1];
+      }
+      continue;
+    }
+    const int cy = c / g.cols, cx = c - cy * g.cols;
+    const double x0 = g.origin_u + cx * g.cell_px - kCellEps, x1 = g.origin_u + (cx + 1) * g.cell_px + kCellEps;
+    const double y0 = g.origin_v + cy * g.cell_px - kCellEps, y1 = g.origin_v + (cy + 1) * g.cell_px + kCellEps;
+    double far2 = kInf;
+    for (int k = begin; k < end; ++k) {
+      const double pu = g.xy[2 * k], pv = g.xy[2 * k + 1];
+      const double fu = std::max(pu - x0, x1 - pu), fv = std::max(pv - y0, y1 - pv);
+      far2 = std::min(far2, fu * fu + fv * fv);
+    }
+    far2 = far2 * (1.0 + 1e-12) + 1e-12;  // rounding slack
+    for (int k = begin; k < end; ++k) {
+      const double pu = g.xy[2 * k], pv = g.xy[2 * k + 1];
+      if (MinDist2(pu, pv, x0, y0, x1, y1) > far2) continue;
+      g.index[write] = g.index[k];
+      g.xy[2 * write] = pu;
+      g.xy[2 * write + 1] = pv;
+      ++write;
+    }
+  }
+  g.start[cells] = write;
+  g.index.resize(write);
+  g.xy.resize(2 * static_cast<size_t>(write));
 }
 
 void FrameObservations::BuildPairTable() {

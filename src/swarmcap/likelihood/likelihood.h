@@ -49,9 +49,11 @@ inline constexpr int kMaxLikelihoodViews = 32;
 //    over a plain grid of the detections, with a safe stopping bound.
 //  - a "gated" grid for one radius (set_gate_px, the robust likelihood's
 //    gate): each cell lists the detections within the radius of some point
-//    of the cell, so NearestWithin(radius <= gate) scans one short list
-//    (the refinement's 20 px gate too). Larger radii scan the plain grid's
-//    cells under the disc.
+//    of the cell that can be the nearest detection to some point of it
+//    (the nearest grid's rule over those), so NearestWithin(radius <=
+//    gate), which is the nearest detection when that is within the radius,
+//    scans one short list (the refinement's 20 px gate too). Larger radii
+//    scan the plain grid's cells under the disc.
 // Building all of it (and the pair table) takes about 0.15 ms per 4-view
 // frame of ~20 detections per view (bench/likelihood_bench.cc).
 class FrameObservations {
@@ -157,7 +159,7 @@ class FrameObservations {
   struct ViewIndex {
     CellLists points;   // every detection in the one cell it lies in
     CellLists nearest;  // possible nearest detections of each cell
-    CellLists gated;    // detections within gate_px_ of each cell
+    CellLists gated;    // possible nearest detections within gate_px_ of each cell
     std::vector<int> scratch;
     std::vector<double> scratch_d;
   };
