@@ -20,6 +20,9 @@
 // (naive_ms / the tracker's time per frame; the goal is >= 10). Both are
 // the thread's CPU time, which a shared machine disturbs less than wall
 // time. BM_NaiveFitness times one naive evaluation.
+//
+// BM_TrackFrame/ours_robust_53: the same frame tracked with 53 skin markers
+// (the squat53 set), swarmcap's defaults.
 #include <benchmark/benchmark.h>
 
 #include <time.h>
@@ -31,7 +34,10 @@
 #include <vector>
 
 #include "bench/naive_fitness.h"
+#include "swarmcap/body/kinematics.h"
+#include "swarmcap/body/marker_set.h"
 #include "swarmcap/likelihood/likelihood_test_util.h"
+#include "swarmcap/subject/subject.h"
 #include "swarmcap/track/init.h"
 #include "swarmcap/track/tracker.h"
 #include "swarmcap/util/random.h"
@@ -136,6 +142,62 @@ BENCHMARK_CAPTURE(BM_TrackFrame, paper_robust, true, "robust")->Apply(WithMinimu
 BENCHMARK_CAPTURE(BM_TrackFrame, paper_epipolar, true, "epipolar")->Apply(WithMinimum);
 BENCHMARK_CAPTURE(BM_TrackFrame, ours_robust, false, "robust")->Apply(WithMinimum);
 BENCHMARK_CAPTURE(BM_TrackFrame, ours_epipolar, false, "epipolar")->Apply(WithMinimum);
+
+// The same frame with 53 skin markers (issue 11's per-frame cost): the
+// built-in squat53 marker set at its template offsets on the built-in
+// skeleton (SubjectFromMarkerSet, as `track --subject` tracks a subject),
+// posed by the walk's truth and projected into the same 4 views (DR 1,
+// FP 0, no noise: every marker detected where it is). Swarmcap's defaults
+// (point prior, refinement), one thread, started from the previous truth.
+struct SkinMarkerTake {
+  BodyModel model;
+  Detections detections;
+};
+const SkinMarkerTake& SkinMarkerWalk() {
+  static const std::unique_ptr<SkinMarkerTake> take = [] {
+    const testing::LikelihoodFixture& fx = CleanWalk();
+    const Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("squat53"), "squat53");
+    auto t = std::make_unique<SkinMarkerTake>(SkinMarkerTake{SubjectMarkerModel(subject), Detections()});
+    const int views = fx.take.rig.num_cameras();
+    t->detections = Detections(kFrame + 1, views);
+    BodyData data(t->model);
+    for (int f = 0; f <= kFrame; ++f) {
+      ForwardKinematics(t->model, fx.TruthPose(f), &data);
+      for (int v = 0; v < views; ++v) {
+        std::vector<Eigen::Vector2d> seen;
+        for (int m = 0; m < t->model.num_markers(); ++m) {
+          Eigen::Vector2d px;
+          if (fx.take.rig.cameras[v].Project(data.markers.col(m), &px)) seen.push_back(px);
+        }
+        Eigen::Matrix2Xd& d = t->detections.Mutable(f, v);
+        d.resize(2, static_cast<Eigen::Index>(seen.size()));
+        for (size_t k = 0; k < seen.size(); ++k) d.col(static_cast<Eigen::Index>(k)) = seen[k];
+      }
+    }
+    return t;
+  }();
+  return *take;
+}
+
+void BM_TrackFrame53(benchmark::State& state) {
+  const testing::LikelihoodFixture& fx = CleanWalk();
+  const SkinMarkerTake& take = SkinMarkerWalk();
+  Tracker tracker(take.model, fx.take.rig, fx.take.info.fps, TrackerOptions());
+  const Eigen::VectorXd& previous = fx.TruthPose(kFrame - 1);
+  long evaluations = 0;
+  long frames = 0;
+  for (auto _ : state) {
+    const FrameEstimate est = tracker.TrackFrame(take.detections, kFrame, previous);
+    evaluations += est.evaluations;
+    ++frames;
+    benchmark::DoNotOptimize(est.fitness);
+  }
+  state.counters["evaluations"] =
+      benchmark::Counter(static_cast<double>(evaluations), benchmark::Counter::kAvgIterations);
+  state.counters["markers"] = take.model.num_markers();
+  state.SetLabel(std::to_string(take.model.num_markers()) + " markers");
+}
+BENCHMARK(BM_TrackFrame53)->Name("BM_TrackFrame/ours_robust_53")->Apply(WithMinimum);
 
 // One naive evaluation (bench/naive_fitness.h) of poses around the truth:
 // paper: the robust likelihood alone; ours: with the point prior.
