@@ -155,46 +155,73 @@ nlohmann::json SubjectJson(const SubjectInputs& in) {
           {"markers_not_in_take", absent}};
 }
 
-// --init auto with a subject: the first frame's detections triangulated,
-// the points labelled with the subject (subject/label_points.h) and the
-// model fitted to the labelled points.
+// --init auto with a subject: the detections of the first frames
+// triangulated, the points labelled with the subject (subject/label_points.h)
+// and the model fitted to the first frame's labelled points. The noise of
+// the detections is not known before tracking, and at 10 mm of noise the
+// default 3 px thresholds keep a third of the markers (too few to tell
+// left from right), so the triangulation is tried at 1, 2 and 4 x
+// auto_init.triangulation's thresholds; each labelling runs over the first
+// kInitFrames frames taken backwards (the labeller picks its best start
+// among them and tracks it into the first frame). The one that labels
+// the most points of the first frame wins (ties: the smaller scale).
 struct SubjectInit {
   Eigen::VectorXd q;
   int points = 0;
   int labelled = 0;
   double fit_rms_mm = 0.0;
+  double threshold_scale = 0.0;
   double ms = 0.0;
   bool ok = false;
 };
 
-SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel& model, const Take& take, int frame,
-                                        const TrackerOptions& options) {
+inline constexpr int kInitFrames = 1;
+
+SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel& model, const Take& take,
+                                        const FrameRange& range, const TrackerOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  SubjectInit out;
-  const std::vector<TriangulatedPoint> tri =
-      TriangulateDetections(take.rig, take.detections, frame, options.auto_init.triangulation);
-  out.points = static_cast<int>(tri.size());
-  if (tri.size() >= 3) {
-    std::vector<std::vector<Eigen::Vector3d>> points(1);
-    for (const TriangulatedPoint& p : tri) points[0].push_back(p.position);
-    const PointLabelling lab = LabelPoints(in.subject, points);
-    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
-    for (size_t p = 0; p < points[0].size(); ++p) {
-      const int m = lab.labels[0][p];
-      if (m < 0) continue;
-      target.col(m) = points[0][p];
-      ++out.labelled;
+  SubjectInit best;
+  const int last = std::min(range.end, range.begin + kInitFrames) - 1;
+  for (const double scale : {1.0, 2.0, 4.0}) {
+    TriangulationOptions tri_options = options.auto_init.triangulation;
+    tri_options.epipolar_threshold_px *= scale;
+    tri_options.reprojection_threshold_px *= scale;
+    std::vector<std::vector<Eigen::Vector3d>> points;  // frames last .. range.begin
+    for (int f = last; f >= range.begin; --f) {
+      points.emplace_back();
+      for (const TriangulatedPoint& p : TriangulateDetections(take.rig, take.detections, f, tri_options)) {
+        points.back().push_back(p.position);
+      }
     }
-    if (out.labelled >= 3) {
-      out.q = lab.poses[0];
-      BodyData data(model);
-      const MarkerFitSummary s = FitPoseToMarkers(model, target, MarkerFitOptions{}, &out.q, &data);
-      out.fit_rms_mm = 1000.0 * s.final_rms_m;
-      out.ok = out.q.allFinite();
+    SubjectInit out;
+    out.threshold_scale = scale;
+    out.points = static_cast<int>(points.back().size());
+    size_t total = 0;
+    for (const auto& p : points) total += p.size();
+    if (total >= 3) {
+      const PointLabelling lab = LabelPoints(in.subject, points);
+      Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
+      for (size_t p = 0; p < points.back().size(); ++p) {
+        const int m = lab.labels.back()[p];
+        if (m < 0) continue;
+        target.col(m) = points.back()[p];
+        ++out.labelled;
+      }
+      if (out.labelled >= 3) {
+        out.q = lab.poses.back();
+        BodyData data(model);
+        const MarkerFitSummary s = FitPoseToMarkers(model, target, MarkerFitOptions{}, &out.q, &data);
+        out.fit_rms_mm = 1000.0 * s.final_rms_m;
+        out.ok = out.q.allFinite();
+      }
     }
+    if (out.ok && (!best.ok || out.labelled > best.labelled)) best = std::move(out);
+    if (!best.ok && scale == 1.0) best = out;  // reported when no scale labels
+    // Most of the subject's markers labelled: the thresholds were wide enough.
+    if (best.ok && best.labelled >= 0.8 * static_cast<double>(model.num_markers())) break;
   }
-  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  return out;
+  best.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return best;
 }
 
 // The label name of every data row (slots: DetectionRowSlots), "" for -1.
@@ -310,7 +337,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
                                    range.begin));
     }
   } else {
-    init = InitializeFromSubjectLabels(in, model, take, range.begin, options);
+    init = InitializeFromSubjectLabels(in, model, take, range, options);
     if (init.ok) {
       options.init = "pose";
       options.init_pose = init.q;
@@ -328,6 +355,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     j["method"] = init.ok ? "subject-labelling" : "heading-search";
     j["subject_labelling"] = {{"triangulated_points", init.points},
                               {"labelled_points", init.labelled},
+                              {"threshold_scale", init.threshold_scale},
                               {"fit_rms_mm", init.fit_rms_mm},
                               {"ms", init.ms}};
   }
