@@ -141,6 +141,60 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
   }
 }
 
+// Labelling F1 of an estimate's labels.csv by `swarmcap eval` against the
+// take's true labels of `rows` (detections or points).
+double EvalF1(const std::string& take, const std::string& labels, const std::string& rows) {
+  const auto r = RunCli("eval --take " + take + " --labels " + labels + " --labels-of " + rows + " --json", false);
+  EXPECT_EQ(r.code, 0) << r.out;
+  if (r.code != 0) return 0.0;
+  return nlohmann::json::parse(r.out)["labels"]["f1"].get<double>();
+}
+
+long DataRows(const std::string& path) { return static_cast<long>(ReadLines(path).size()) - 1; }
+
+TEST_F(SubjectTrackCliTest, TracksFromThe3dPoints) {
+  // Clean points (the recorded markers), and with DR 0.9 and FP 20 %
+  // applied to the points too (missing points and ghosts). (With 10 mm of
+  // noise on top the tracker is not yet reliable: docs/FORMATS.md.)
+  const std::string noisy = dir_ + "/take_noisy";
+  const auto s = RunCli("synth --markers " + dir_ + "/trial.c3d --frames 101:131 --seed 3 --detection-rate 0.9 "
+                        "--false-positives 20 --perturb-points --out " + noisy);
+  ASSERT_EQ(s.code, 0) << s.out;
+  for (const std::string& take : {dir_ + "/take", noisy}) {
+    const bool clean = take == dir_ + "/take";
+    for (const char* init : {"truth", "auto"}) {
+      const std::string out = take + "_points_" + init;
+      const auto r = RunCli("track --take " + take + " --subject " + dir_ + "/subject --input points --init " + init +
+                                " --quiet --json --out " + out,
+                            false);
+      ASSERT_EQ(r.code, 0) << take << " " << init << ": " << r.out;
+      const nlohmann::json j = nlohmann::json::parse(r.out);
+      EXPECT_EQ(j["input"], "points");
+      EXPECT_EQ(j["likelihood_points"]["kernel_scale_m"].get<double>(), 0.01);
+      EXPECT_LT(j["eval"]["mean_mm"].get<double>(), clean ? 6.0 : 12.0) << take << " " << init;
+      EXPECT_GT(j["eval"]["mmta_pct"].get<double>(), 99.0) << take << " " << init;
+      if (std::string(init) == "auto") {
+        EXPECT_EQ(j["init"]["method"], "subject-labelling");
+        EXPECT_GT(j["init"]["subject_labelling"]["points"].get<int>(), 30);
+      }
+      EXPECT_EQ(j["quality"]["counts"]["lost"].get<int>(), 0);
+      EXPECT_GT(j["quality"]["support"]["median"].get<double>(), clean ? 0.99 : 0.85);
+      // labels.csv numbers points.csv's rows, every one once, in order.
+      const std::vector<std::string> lines = ReadLines(out + "/labels.csv");
+      ASSERT_EQ(static_cast<long>(lines.size()) - 1, DataRows(take + "/points.csv"));
+      EXPECT_EQ(lines[0], "row,marker");
+      for (size_t i = 1; i < lines.size(); ++i) ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(i - 1));
+      EXPECT_EQ(j["labels"]["points"].get<long>(), DataRows(take + "/points.csv"));
+      const double f1 = EvalF1(take, out + "/labels.csv", "points");
+      EXPECT_GT(f1, clean ? 0.995 : 0.97) << take << " " << init;
+      // The same by this test's own count against point_labels.csv.
+      EXPECT_NEAR(F1(ReadRowLabels(out + "/labels.csv"), ReadRowLabels(take + "/point_labels.csv")), f1, 1e-9);
+      EXPECT_TRUE(NamesMarker(ReadLines(out + "/markers.csv"), "LFHD"));
+      EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
+    }
+  }
+}
+
 TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   const std::string take = dir_ + "/take", subject = dir_ + "/subject";
   // No subject there: exit 3 naming subject.json.
@@ -174,6 +228,28 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   r = RunCli("track --take " + dir_ + "/notruth --subject " + subject + " --init truth --out " + dir_ + "/e6");
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("truth.csv"), std::string::npos) << r.out;
+  // --input points: without --subject, with the epipolar likelihood, with
+  // the smoother, or on a take without points.csv; point flags without it.
+  r = RunCli("track --take " + take + " --input points --out " + dir_ + "/e7");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--subject"), std::string::npos) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --input points --likelihood epipolar --out " + dir_ +
+             "/e8");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --input points --smooth offline --out " + dir_ +
+             "/e9");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --point-gate-mm 50 --out " + dir_ + "/e10");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --input points --point-kernel-mm 0 --out " + dir_ +
+             "/e11");
+  EXPECT_EQ(r.code, 2) << r.out;
+  fs::copy(take, dir_ + "/nopoints", fs::copy_options::recursive);
+  fs::remove(dir_ + "/nopoints/points.csv");
+  r = RunCli("track --take " + dir_ + "/nopoints --subject " + subject + " --input points --out " + dir_ + "/e12");
+  EXPECT_EQ(r.code, 3) << r.out;
+  EXPECT_NE(r.out.find("points.csv"), std::string::npos) << r.out;
+  for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12"}) EXPECT_FALSE(fs::exists(dir_ + e)) << e;
 }
 
 }  // namespace

@@ -112,6 +112,8 @@ Take SubjectTake(const SubjectInputs& in, const BodyModel& model, const Eigen::M
   take.rig = in.take.rig;
   for (Camera& c : take.rig.cameras) c.R = c.R * yup_from_world.transpose();  // cam_from_yup
   take.detections = in.take.detections;
+  take.points.reserve(in.take.points.points.size());
+  for (const Eigen::Matrix3Xd& p : in.take.points.points) take.points.push_back(yup_from_world * p);
   if (in.has_truth) {
     MarkerTrack truth;
     truth.names = model.marker_names();
@@ -152,9 +154,10 @@ nlohmann::json SubjectJson(const SubjectInputs& in) {
           {"markers_not_in_take", absent}};
 }
 
-// --init auto with a subject: the first frame's detections triangulated,
-// the points labelled with the subject (subject/label_points.h) and the
-// model fitted to the labelled points.
+// --init auto with a subject: the first frame's detections triangulated
+// (with --input points: the frame's 3-D points themselves), the points
+// labelled with the subject (subject/label_points.h) and the model fitted
+// to the labelled points.
 struct SubjectInit {
   Eigen::VectorXd q;
   int points = 0;
@@ -168,12 +171,17 @@ SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel
                                         const TrackerOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   SubjectInit out;
-  const std::vector<TriangulatedPoint> tri =
-      TriangulateDetections(take.rig, take.detections, frame, options.auto_init.triangulation);
-  out.points = static_cast<int>(tri.size());
-  if (tri.size() >= 3) {
-    std::vector<std::vector<Eigen::Vector3d>> points(1);
+  std::vector<std::vector<Eigen::Vector3d>> points(1);
+  if (options.input == TrackInput::kPoints) {
+    const Eigen::Matrix3Xd& p = take.points[frame];
+    for (Eigen::Index k = 0; k < p.cols(); ++k) points[0].push_back(p.col(k));
+  } else {
+    const std::vector<TriangulatedPoint> tri =
+        TriangulateDetections(take.rig, take.detections, frame, options.auto_init.triangulation);
     for (const TriangulatedPoint& p : tri) points[0].push_back(p.position);
+  }
+  out.points = static_cast<int>(points[0].size());
+  if (points[0].size() >= 3) {
     const PointLabelling lab = LabelPoints(in.subject, points);
     Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
     for (size_t p = 0; p < points[0].size(); ++p) {
@@ -245,6 +253,47 @@ std::vector<std::vector<int>> LabelDetections(const Take& take, const MarkerTrac
   return labels;
 }
 
+// labels.csv with --input points: every 3-D point's marker under the
+// tracked poses. Per frame, the (marker, point) pairs closer than match_m
+// are taken nearest first, one-to-one; a point left over is a ghost (-1).
+// labels[frame][k] for take.points[frame] column k.
+std::vector<std::vector<int>> LabelFramePoints(const Take& take, const MarkerTrack& markers, double match_m) {
+  std::vector<std::vector<int>> labels(take.points.size());
+  for (size_t f = 0; f < take.points.size(); ++f) labels[f].assign(take.points[f].cols(), -1);
+  struct Pair {
+    double d2;
+    int marker, point;
+  };
+  std::vector<Pair> pairs;
+  std::vector<char> marker_used, point_used;
+  const double gate2 = match_m * match_m;
+  for (int i = 0; i < markers.size(); ++i) {
+    const int f = markers.frames[i];
+    if (f < 0 || f >= static_cast<int>(take.points.size())) continue;
+    const Eigen::Matrix3Xd& pts = take.points[f];
+    const Eigen::Matrix3Xd& x = markers.positions[i];
+    pairs.clear();
+    for (int m = 0; m < x.cols(); ++m) {
+      if (!x.col(m).allFinite()) continue;
+      for (Eigen::Index k = 0; k < pts.cols(); ++k) {
+        const double d2 = (pts.col(k) - x.col(m)).squaredNorm();
+        if (d2 <= gate2) pairs.push_back({d2, m, static_cast<int>(k)});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.d2 < b.d2 || (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.point < b.point)));
+    });
+    marker_used.assign(x.cols(), 0);
+    point_used.assign(pts.cols(), 0);
+    for (const Pair& p : pairs) {
+      if (marker_used[p.marker] || point_used[p.point]) continue;
+      marker_used[p.marker] = point_used[p.point] = 1;
+      labels[f][p.point] = p.marker;
+    }
+  }
+  return labels;
+}
+
 }  // namespace
 
 FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_arg, const std::string& out_dir,
@@ -299,10 +348,17 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   if (options_in.init != "truth" && options_in.init != "auto") {
     throw UsageError("track --subject: --init must be truth or auto");
   }
+  const bool points = options_in.input == TrackInput::kPoints;
   OutputRule r = rule;
   r.inputs.push_back(take_dir);
   r.inputs.push_back(subject_arg);
   OutputFolder out(out_dir, r);
+  std::error_code ec;
+  if (points && !fs::exists(take_dir + "/points.csv", ec)) {
+    throw InputError(take_dir + "/points.csv", 0, "",
+                     "no such file: --input points tracks the take's 3-D points (points.csv, written by synth "
+                     "--markers); use --input detections");
+  }
   const SubjectInputs in = ReadSubjectInputs(take_dir, subject_arg);
   const BodyModel model = SubjectMarkerModel(in.subject);
   const Eigen::Matrix3d yup = YUpFromTakeWorld(in.take.info, take_dir);
@@ -332,31 +388,52 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     auto printer = std::make_shared<ProgressPrinter>("track", ::isatty(STDERR_FILENO) != 0);
     progress = [printer](int done, int total) { printer->Update(done, total); };
   }
-  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smoother, range, &model);
+  // The smoother reprojects into the detections: not for 3-D points.
+  SmootherOptions smooth = smoother;
+  if (points) smooth.mode = SmoothMode::kOff;
+  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smooth, range, &model);
   if (options_in.init == "auto") {
     nlohmann::json& j = report.summary["init"];
     j["mode"] = "auto";
     j["method"] = init.ok ? "subject-labelling" : "heading-search";
-    j["subject_labelling"] = {{"triangulated_points", init.points},
+    j["subject_labelling"] = {{points ? "points" : "triangulated_points", init.points},
                               {"labelled_points", init.labelled},
                               {"fit_rms_mm", init.fit_rms_mm},
                               {"ms", init.ms}};
   }
   report.summary["subject"] = SubjectJson(in);
   report.summary["yup_from_take_world"] = Matrix3Json(yup);
-  const double match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
-  const std::vector<std::vector<int>> labels = LabelDetections(take, report.result.markers, match_px);
+  std::vector<std::vector<int>> labels;
+  if (points) {
+    report.summary["input"] = "points";
+    report.summary["likelihood_points"] = {{"gate_m", options.likelihood.point_gate_m},
+                                           {"kernel_scale_m", options.likelihood.point_kernel_scale_m}};
+    report.summary["quality"]["thresholds"]["match_m"] = options.quality.match_m;
+    // Within the likelihood's gate: a point the tracked marker explains.
+    labels = LabelFramePoints(take, report.result.markers, options.likelihood.point_gate_m);
+  } else {
+    const double match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
+    labels = LabelDetections(take, report.result.markers, match_px);
+  }
   long labelled = 0, total = 0;
   for (const std::vector<int>& l : labels) {
     total += static_cast<long>(l.size());
     for (int m : l) labelled += m >= 0 ? 1 : 0;
   }
-  report.summary["labels"] = {{"file", "labels.csv"}, {"match_px", match_px}, {"labelled", labelled},
-                              {"detections", total}};
+  if (points) {
+    report.summary["labels"] = {{"file", "labels.csv"}, {"match_m", options.likelihood.point_gate_m},
+                                {"labelled", labelled}, {"points", total}};
+  } else {
+    const double match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
+    report.summary["labels"] = {{"file", "labels.csv"}, {"match_px", match_px}, {"labelled", labelled},
+                                {"detections", total}};
+  }
   for (Eigen::Matrix3Xd& x : report.result.markers.positions) x = yup.transpose() * x;  // the take's world
   WriteTrackFiles(out, report.result, report.motion, report.summary);
-  const std::vector<std::pair<int, int>> slots = DetectionRowSlots(
-      take_dir + "/detections.csv", take.info.num_frames, static_cast<int>(take.info.views.size()));
+  const std::vector<std::pair<int, int>> slots =
+      points ? PointRowSlots(take_dir + "/points.csv", take.info.num_frames)
+             : DetectionRowSlots(take_dir + "/detections.csv", take.info.num_frames,
+                                 static_cast<int>(take.info.views.size()));
   WriteRowLabelsCsv(out.Path("labels.csv"), slots, labels, model.marker_names());
   out.Commit();
   return report;

@@ -67,6 +67,7 @@ void WarnAboutQuality(const TrackReport& r) {
 void AddTrackCommand(CLI::App& app) {
   struct Args {
     std::string take, out, mapping, frames, subject;
+    std::string input = "detections";
     std::string smooth = "offline";
     std::string noise_px = "auto";
     TrackerOptions options;
@@ -204,6 +205,28 @@ void AddTrackCommand(CLI::App& app) {
       "--subject", a->subject,
       "a calibrated subject (folder of `swarmcap subject`): track a take of recorded markers (synth --markers) "
       "with its model and markers; also writes labels.csv");
+  CLI::Option* input_option =
+      cmd->add_option("--input", a->input,
+                      "with --subject: what to track, the take's 2-D detections (detections.csv) or its 3-D points "
+                      "(points.csv: the 3-D nearest-point likelihood, gate --point-gate-mm, kernel "
+                      "--point-kernel-mm; labels.csv then numbers points.csv's rows)")
+          ->check(CLI::IsMember({"detections", "points"}))
+          ->capture_default_str();
+  auto point_gate_mm = std::make_shared<double>(1000.0 * o.likelihood.point_gate_m);
+  auto point_kernel_mm = std::make_shared<double>(1000.0 * o.likelihood.point_kernel_scale_m);
+  auto match_mm = std::make_shared<double>(1000.0 * o.quality.match_m);
+  CLI::Option* point_gate_option =
+      cmd->add_option("--point-gate-mm", *point_gate_mm,
+                      "--input points: a marker farther than this from every point is a miss (mm, (0, 10000])")
+          ->capture_default_str();
+  CLI::Option* point_kernel_option =
+      cmd->add_option("--point-kernel-mm", *point_kernel_mm,
+                      "--input points: scale of the robust (Cauchy) kernel on a marker's 3-D distance (mm, (0, 10000])")
+          ->capture_default_str();
+  CLI::Option* match_mm_option =
+      cmd->add_option("--match-mm", *match_mm,
+                      "--input points: a marker matches a point this close (quality, labels.csv; mm, (0, 10000])")
+          ->capture_default_str();
   cmd->add_flag("--strict", a->strict, "exit with status 4 when any frame is lost (the output is still written)");
   cmd->add_flag("--no-reinit", a->no_reinit, "never re-initialise a lost body from the detections");
   cmd->add_option("--match-px", o.quality.match_px, "quality: a marker matches a detection this close (px)")
@@ -214,8 +237,31 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress (a bar on a terminal, otherwise a line every 5 s with the time left)");
   AddForceFlag(cmd, &a->force);
-  cmd->callback([a, smooth_option, mapping_option, subject_option] {
+  cmd->callback([a, smooth_option, mapping_option, subject_option, input_option, point_gate_option,
+                 point_kernel_option, match_mm_option, point_gate_mm, point_kernel_mm, match_mm] {
     TrackerOptions& opt = a->options;
+    const bool points = a->input == "points";
+    if (points && subject_option->count() == 0) {
+      throw UsageError("--input points tracks a calibrated subject's markers: it needs --subject");
+    }
+    if (!points && (point_gate_option->count() > 0 || point_kernel_option->count() > 0 ||
+                    match_mm_option->count() > 0)) {
+      throw UsageError("--point-gate-mm, --point-kernel-mm and --match-mm go with --input points");
+    }
+    if (points && opt.likelihood.type == "epipolar") {
+      throw UsageError("--input points: the epipolar likelihood scores 2-D detections (leave --likelihood out)");
+    }
+    if (points && smooth_option->count() > 0 && a->smooth != "off") {
+      throw UsageError("--input points: the smoother reprojects into the 2-D detections; use --smooth off");
+    }
+    auto in_range = [](double mm, const char* flag) {
+      if (!(mm > 0.0 && mm <= 10000.0)) throw UsageError(fmt::format("{} must be in (0, 10000] mm", flag));
+      return mm / 1000.0;
+    };
+    opt.input = points ? TrackInput::kPoints : TrackInput::kDetections;
+    opt.likelihood.point_gate_m = in_range(*point_gate_mm, "--point-gate-mm");
+    opt.likelihood.point_kernel_scale_m = in_range(*point_kernel_mm, "--point-kernel-mm");
+    opt.quality.match_m = in_range(*match_mm, "--match-mm");
     for (int s = 0; s < kNumPartitions - 1; ++s) {
       opt.particles[s] = a->particles;
       opt.iterations[s] = a->iterations;
@@ -260,7 +306,7 @@ void AddTrackCommand(CLI::App& app) {
                                   : fmt::format(" ({}:{})", fr["begin"].get<int>(), fr["end"].get<int>());
     fmt::print("tracked {}: {} frames{}, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
                "per frame\n",
-               a->take, r.result.frames.size(), range, opt.algorithm, opt.likelihood.type, opt.config, opt.seed,
+               a->take, r.result.frames.size(), range, opt.algorithm, points ? "points" : opt.likelihood.type, opt.config, opt.seed,
                r.summary["median_ms"].get<double>(),
                r.summary["evaluations_per_frame"]["mean"].get<double>());
     if (smooth.mode != SmoothMode::kOff) {

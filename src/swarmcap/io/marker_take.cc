@@ -178,16 +178,28 @@ void WritePointsCsv(const std::string& path, const PointFrames& points) {
   WriteFileAtomically(path, fmt::to_string(out));
 }
 
+// PointRowSlots, and the points of every frame (frame_counts).
+static std::vector<std::pair<int, int>> PointRowSlotsAndCounts(const std::string& points_path, int num_frames,
+                                                               std::vector<int>* frame_counts) {
+  std::vector<std::pair<int, int>> where;
+  std::vector<int> count(static_cast<size_t>(std::max(num_frames, 0)), 0);
+  ForEachCsvRow(points_path, {"frame", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
+    const int frame = ParseId(f[0], points_path, line, "frame", num_frames, "a frame id (integer >= 0)");
+    where.emplace_back(frame, count[frame]++);
+  });
+  if (frame_counts) *frame_counts = std::move(count);
+  return where;
+}
+
+std::vector<std::pair<int, int>> PointRowSlots(const std::string& points_path, int num_frames) {
+  return PointRowSlotsAndCounts(points_path, num_frames, nullptr);
+}
+
 void ReadPointLabelsCsv(const std::string& path, const std::string& points_path,
                         const std::vector<std::string>& names, PointFrames* points) {
   // Where every data row of points.csv lands: (frame, index), as ReadPointsCsv stores it.
-  std::vector<std::pair<int, int>> where;
-  std::vector<int> count(static_cast<size_t>(points->num_frames()), 0);
-  ForEachCsvRow(points_path, {"frame", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
-    const int frame =
-        ParseId(f[0], points_path, line, "frame", points->num_frames(), "a frame id (integer >= 0)");
-    where.emplace_back(frame, count[frame]++);
-  });
+  std::vector<int> count;
+  const std::vector<std::pair<int, int>> where = PointRowSlotsAndCounts(points_path, points->num_frames(), &count);
   points->names = names;
   points->labels.assign(count.size(), {});
   for (size_t f = 0; f < count.size(); ++f) points->labels[f].assign(count[f], -1);

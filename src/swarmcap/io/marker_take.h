@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "swarmcap/io/take.h"
@@ -74,6 +75,10 @@ void WriteNamedMarkerCsv(const std::string& path, const NamedMarkerTrack& track)
 // frame's points kept in file order.
 PointFrames ReadPointsCsv(const std::string& path, int num_frames);
 void WritePointsCsv(const std::string& path, const PointFrames& points);
+// Where every data row of points.csv lands in ReadPointsCsv's frames: by
+// 0-based data row, (frame, its index among the frame's points). Throws
+// InputError as ReadPointsCsv.
+std::vector<std::pair<int, int>> PointRowSlots(const std::string& points_path, int num_frames);
 // point_labels.csv against points.csv (`row` = 0-based data row of
 // points_path; every row exactly once): fills points->labels and names.
 void ReadPointLabelsCsv(const std::string& path, const std::string& points_path,

@@ -69,6 +69,10 @@ struct Take {
   Rig rig;
   Detections detections;
   std::optional<MarkerTrack> truth;
+  // The 3-D points of every frame (3 x K_f, world, metres: a take of
+  // recorded markers' points.csv, io/marker_take.h), for a tracker with
+  // TrackerOptions::input points; empty otherwise (ReadTake leaves it so).
+  std::vector<Eigen::Matrix3Xd> points;
   // Written to detection_labels.csv when set (synthetic takes); ReadTake
   // leaves it empty: the tracker never sees it.
   std::optional<DetectionLabels> detection_labels;

@@ -42,6 +42,10 @@ Take SliceTake(const Take& take, const FrameRange& range) {
     }
     out.truth = std::move(truth);
   }
+  if (!take.points.empty()) {
+    SWARMCAP_CHECK(static_cast<int>(take.points.size()) == take.info.num_frames);
+    out.points.assign(take.points.begin() + range.begin, take.points.begin() + range.end);
+  }
   if (take.detection_labels) {
     DetectionLabels labels = *take.detection_labels;
     const size_t per_frame = static_cast<size_t>(labels.num_views);

@@ -197,6 +197,34 @@ class RobustLikelihood final : public Likelihood {
   double miss_;  // miss penalty / c^2
 };
 
+// The 3-D nearest-point likelihood (LikelihoodOptions::type "points"): the
+// robust kernel on the distance (m) of each marker to the frame's nearest
+// point within the gate, rho(gate) when none. One grid lookup per marker.
+class PointLikelihood final : public Likelihood {
+ public:
+  explicit PointLikelihood(const LikelihoodOptions& o)
+      : gate_(o.point_gate_m),
+        inv_c2_(1.0 / (o.point_kernel_scale_m * o.point_kernel_scale_m)),
+        miss_(std::log1p(o.point_gate_m * o.point_gate_m * inv_c2_)) {}
+  std::string name() const override { return "points"; }
+  void ConfigureObservations(FrameObservations* obs) const override { obs->set_point_gate_m(gate_); }
+
+  void MarkerScores(const FrameObservations& obs, const BodyData& data, std::span<const int> markers,
+                    double* scores) const override {
+    const PointGrid& grid = obs.point_grid();
+    for (int m : markers) {
+      double d2 = 0.0;
+      const int id = grid.NearestWithin(data.markers.col(m).data(), gate_, &d2);
+      scores[m] = id >= 0 ? internal::Log1pNonNegative(d2 * inv_c2_) : miss_;
+    }
+  }
+
+ private:
+  double gate_;
+  double inv_c2_;
+  double miss_;  // rho(gate) / c^2
+};
+
 // Sizes a grid over [u0, u1] x [v0, v1] with cells of about `cell` px
 // (grown so that neither side exceeds kMaxGridSide cells).
 template <typename Lists>
@@ -281,6 +309,22 @@ void FrameObservations::SetFrame(const Detections& detections, int frame) {
   }
   BuildPairTable();
   has_frame_ = true;
+  if (has_points_) {
+    point_grid_.Build(Eigen::Matrix3Xd(3, 0), point_gate_m_);
+    has_points_ = false;
+  }
+}
+
+void FrameObservations::SetPoints(const Eigen::Matrix3Xd& points) {
+  SWARMCAP_CHECK_MSG(points.allFinite(), "SetPoints: non-finite point");
+  for (int v = 0; v < num_views(); ++v) {
+    if (undistorted_[v].cols() != 0) undistorted_[v].resize(2, 0);
+    BuildIndex(v);
+  }
+  BuildPairTable();
+  point_grid_.Build(points, point_gate_m_);
+  has_frame_ = true;
+  has_points_ = true;
 }
 
 void FrameObservations::set_gate_px(double gate_px) {
@@ -599,8 +643,12 @@ bool LikelihoodOptions::IsValid(std::string* error) const {
     if (error) *error = message;
     return false;
   };
-  if (type != "epipolar" && type != "robust") {
-    return fail("likelihood type must be epipolar or robust, got '" + type + "'");
+  if (type != "epipolar" && type != "robust" && type != "points") {
+    return fail("likelihood type must be epipolar, robust or points, got '" + type + "'");
+  }
+  if (!(point_gate_m > 0.0) || !std::isfinite(point_gate_m)) return fail("point_gate_m must be a finite number > 0");
+  if (!(point_kernel_scale_m > 0.0) || !std::isfinite(point_kernel_scale_m)) {
+    return fail("point_kernel_scale_m must be a finite number > 0");
   }
   if (!(epipolar_scale > 0.0) || !std::isfinite(epipolar_scale)) {
     return fail("epipolar_scale must be a finite number > 0");
@@ -622,6 +670,7 @@ std::unique_ptr<Likelihood> MakeLikelihood(const LikelihoodOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError("likelihood: " + error);
   if (options.type == "epipolar") return std::make_unique<EpipolarLikelihood>(options);
+  if (options.type == "points") return std::make_unique<PointLikelihood>(options);
   return std::make_unique<RobustLikelihood>(options);
 }
 

@@ -29,6 +29,7 @@
 #include "swarmcap/camera/camera.h"
 #include "swarmcap/camera/rig.h"
 #include "swarmcap/io/take_files.h"
+#include "swarmcap/likelihood/point_grid.h"
 
 namespace swarmcap {
 
@@ -66,6 +67,27 @@ class FrameObservations {
   // have seen the largest frame, except the undistorted matrices, which
   // reallocate when a view's detection count changes.
   void SetFrame(const Detections& detections, int frame);
+  // Prepares a frame of 3-D points instead (3 x P, world, metres: a take's
+  // points.csv, TrackerOptions::input points), indexed for nearest-point
+  // queries within point_gate_m (PointGrid). The frame then has no 2-D
+  // detections (every view empty) until the next SetFrame.
+  void SetPoints(const Eigen::Matrix3Xd& points);
+  // Whether the current frame is one of 3-D points (SetPoints).
+  bool has_points() const { return has_points_; }
+  // The current frame's 3-D points and their index (empty after SetFrame).
+  const PointGrid& point_grid() const { return point_grid_; }
+  const Eigen::Matrix3Xd& points() const { return point_grid_.points(); }
+  int num_points() const { return point_grid_.size(); }
+  // The radius (m) of the points' index: NearestPointWithin answers radii
+  // up to it from the grid (larger ones by a scan). Set before SetPoints;
+  // Likelihood::ConfigureObservations sets the 3-D likelihood's gate.
+  void set_point_gate_m(double gate_m) { point_gate_m_ = gate_m; }
+  double point_gate_m() const { return point_gate_m_; }
+  // The point nearest to x (world, m) within radius_m: its index and
+  // squared distance (m^2); -1 and +inf when none (or no points frame).
+  int NearestPointWithin(const Eigen::Vector3d& x, double radius_m, double* dist2) const {
+    return point_grid_.NearestWithin(x.data(), radius_m, dist2);
+  }
 
   // The radius (px) that NearestWithin answers from its gated grid; <= 0
   // for none (every radius then takes the general path, which gives the
@@ -200,6 +222,9 @@ class FrameObservations {
   std::vector<double> pair_d2_;
   std::vector<long> pair_offset_;
   bool has_frame_ = false;
+  bool has_points_ = false;
+  PointGrid point_grid_;
+  double point_gate_m_ = 0.1;
   double gate_px_ = 0.0;
   double grid_cell_px_ = 0.0;
 };
@@ -235,7 +260,11 @@ class Likelihood {
 };
 
 struct LikelihoodOptions {
-  std::string type = "robust";  // "epipolar" (the paper's) or "robust" (ours)
+  // "epipolar" (the paper's) or "robust" (ours), on 2-D detections;
+  // "points": the 3-D nearest-point likelihood, on a frame of 3-D points
+  // (FrameObservations::SetPoints; the tracker picks it for
+  // TrackerOptions::input points).
+  std::string type = "robust";
 
   // epipolar: s_m = epipolar_scale * d_se(T_m) (px). PSO ignores the scale;
   // it sets the temperature of particle-filter weights.
@@ -267,6 +296,19 @@ struct LikelihoodOptions {
   double kernel_scale_px = 5.0;   // > 0
   double miss_penalty_px2 = -1;   // < 0: rho(gate_px); else >= 0
   double epipolar_weight = 0.0;   // >= 0
+
+  // points: the same robust kernel in 3-D, metres. Per marker, d (m) = the
+  // distance to the frame's nearest point within point_gate_m, through
+  // rho(d) = c^2 log(1 + (d / c)^2) with c = point_kernel_scale_m; no point
+  // within the gate costs rho(gate); the score is rho / c^2 (unitless, as
+  // the robust one's). Points no marker is near (ghosts, clutter) cost
+  // nothing. Defaults: c = 10 mm, the noise of a marker system's 3-D
+  // reconstruction under the experiments' 10 mm noise (and still nearly
+  // quadratic for the sub-millimetre residuals of clean points); the gate,
+  // 100 mm, is the 2-D gate's size at the subject (25 px at ~4 mm per px),
+  // the swarm's basin, and well below the body's extent.
+  double point_gate_m = 0.1;           // > 0
+  double point_kernel_scale_m = 0.01;  // > 0
 
   bool IsValid(std::string* error) const;
 };

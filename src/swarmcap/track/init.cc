@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/geometry/rotation.h"
@@ -20,6 +21,11 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 // Streams of the automatic initialisation, apart from the frames' (which
 // use the frame index).
 constexpr uint64_t kInitStreamBase = uint64_t{1} << 40;
+
+// The 3-D likelihood's gate during the hypothesis search on 3-D points
+// (the wide 2-D gate's role: 150 px is ~0.6 m at the subject; half of it,
+// since a 3-D distance has no depth ambiguity).
+constexpr double kWidePointGateM = 0.3;
 
 }  // namespace
 
@@ -172,7 +178,11 @@ InitResult InitializeFromTruth(const Take& take, const BodyModel& model) {
   return out;
 }
 
-InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int frame) {
+namespace {
+
+// InitializeAuto on the frame that set_frame puts into a tracker (the
+// given one and the searches' own).
+InitResult InitializeAutoOn(Tracker& tracker, const std::function<void(Tracker&)>& set_frame) {
   const auto t0 = std::chrono::steady_clock::now();
   const BodyModel& model = tracker.model();
   const TrackerOptions& options = tracker.options();
@@ -181,7 +191,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   out.mode = "auto";
 
   // Where the subject stands: the frame's detections as the tracker holds them.
-  tracker.SetFrame(detections, frame);
+  set_frame(tracker);
   const std::vector<TriangulatedPoint> points = tracker.frame_points();
   out.triangulated_points = static_cast<int>(points.size());
   Eigen::VectorXd rest = model.RestPose();
@@ -214,12 +224,15 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
     wide.likelihood.gate_px = std::max(wide.likelihood.gate_px, ao.wide_gate_px);
     if (wide.likelihood.miss_penalty_px2 >= 0.0) wide.likelihood.miss_penalty_px2 = -1.0;  // rho(gate)
   }
+  if (wide.likelihood.type == "points" && ao.wide_gate_px > 0.0) {
+    wide.likelihood.point_gate_m = std::max(wide.likelihood.point_gate_m, kWidePointGateM);
+  }
   // Anatomical limits keep knees and elbows from bending backwards, which
   // would let a body facing the other way (left and right swapped) explain
   // the detections as well as the right one.
   const BodyModel limited = ao.anatomical_limits ? model.WithLimits(AnatomicalLimits(model)) : model;
   Tracker search(limited, tracker.rig(), tracker.fps(), wide);
-  search.SetFrame(detections, frame);
+  set_frame(search);
   Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(points.size()));
   for (size_t i = 0; i < points.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = points[i].position;
   if (ao.point_prior_weight > 0.0 && !points.empty()) search.SetPointPrior(pts, ao.point_prior_scale_m, ao.point_prior_weight);
@@ -235,7 +248,7 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
     out.labellings = static_cast<int>(labelled.size());
     MarkerFitOptions fo;
     Tracker free_search(model, tracker.rig(), tracker.fps(), wide);
-    free_search.SetFrame(detections, frame);
+    set_frame(free_search);
     if (ao.point_prior_weight > 0.0) free_search.SetPointPrior(pts, ao.point_prior_scale_m, ao.point_prior_weight);
     // A torso facing the wrong way (left and right swapped) fits the points
     // nearly as well; its feet then point backwards. Labellings whose feet
@@ -330,6 +343,16 @@ InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int fr
   out.cost = ao.final_rounds > 0 ? best_cost : tracker.Cost(best_q);
   out.ms = MsSince(t0);
   return out;
+}
+
+}  // namespace
+
+InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int frame) {
+  return InitializeAutoOn(tracker, [&](Tracker& t) { t.SetFrame(detections, frame); });
+}
+
+InitResult InitializeAuto(Tracker& tracker, const Eigen::Matrix3Xd& points, int frame) {
+  return InitializeAutoOn(tracker, [&](Tracker& t) { t.SetFrame(points, frame); });
 }
 
 }  // namespace swarmcap

@@ -131,5 +131,10 @@ InitResult InitializeFromTruth(const Take& take, const BodyModel& model);
 // Never throws on the outcome: with no triangulated point the root guess is
 // the rest pose's position.
 InitResult InitializeAuto(Tracker& tracker, const Detections& detections, int frame);
+// The same on a frame of 3-D points (TrackInput::kPoints): the points are
+// the triangulated points, the searches score them with the 3-D likelihood
+// (its gate widened to 0.3 m during the hypothesis search when
+// wide_gate_px > 0).
+InitResult InitializeAuto(Tracker& tracker, const Eigen::Matrix3Xd& points, int frame);
 
 }  // namespace swarmcap

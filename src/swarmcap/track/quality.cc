@@ -14,6 +14,7 @@ bool QualityOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(match_px > 0.0) || !std::isfinite(match_px)) return fail("quality: match_px must be > 0");
+  if (!(match_m > 0.0) || !std::isfinite(match_m)) return fail("quality: match_m must be > 0");
   if (!(lost_support >= 0.0 && lost_support <= 1.0)) return fail("quality: lost_support must be in [0, 1]");
   if (!(limb_support >= 0.0 && limb_support <= 1.0)) return fail("quality: limb_support must be in [0, 1]");
   return true;
@@ -26,12 +27,26 @@ FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, c
   FrameQuality q;
   for (int v = 0; v < obs.num_views(); ++v) q.detections += obs.num_detections(v);
   std::array<bool, kMaxMarkers> supported{};
-  // matched[m][v]: the detection marker m matched in view v (-1: none).
+  // matched[m][v]: the detection marker m matched in view v (-1: none); on
+  // a frame of 3-D points, matched[m][0] is the point (one "view", and a
+  // shared point counts as two views shared).
   std::array<std::array<int, kMaxLikelihoodViews>, kMaxMarkers> matched;
   for (int m = 0; m < num_markers; ++m) matched[m].fill(-1);
   double sum2 = 0.0;
   int pairs = 0, num_supported = 0;
-  for (int m = 0; m < num_markers; ++m) {
+  const bool points = obs.has_points();
+  if (points) q.detections = obs.num_points();
+  for (int m = 0; m < num_markers && points; ++m) {
+    double d2 = 0.0;
+    const int k = obs.NearestPointWithin(Eigen::Vector3d(markers.col(m)), options.match_m, &d2);
+    if (k < 0) continue;
+    matched[m][0] = k;
+    ++pairs;
+    sum2 += 1e6 * d2;  // mm^2
+    supported[m] = true;
+    ++num_supported;
+  }
+  for (int m = 0; m < num_markers && !points; ++m) {
     int views = 0;
     for (int v = 0; v < obs.num_views(); ++v) {
       Eigen::Vector2d px;
@@ -67,6 +82,7 @@ FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, c
       if (limb_of[a] < 0 || limb_of[b] < 0 || limb_of[a] == limb_of[b]) continue;
       int same = 0;
       for (int v = 0; v < obs.num_views(); ++v) same += matched[a][v] >= 0 && matched[a][v] == matched[b][v];
+      if (points) same = matched[a][0] >= 0 && matched[a][0] == matched[b][0] ? 2 : 0;
       if (same >= 2) shared[limb_of[a]] = shared[limb_of[b]] = true;
     }
   }

@@ -35,6 +35,13 @@ namespace swarmcap {
 
 struct QualityOptions {
   double match_px = 12.0;     // match radius (px); > 0
+  // On a frame of 3-D points (FrameObservations::SetPoints): a marker is
+  // matched, and supported, when a point lies within match_m of it; limbs
+  // share when markers of two limbs match the same point; reproj_px is then
+  // the RMS 3-D distance of the matched pairs in mm. 40 mm: 4 sigma of the
+  // experiments' 10 mm noise (per axis), half the squat set's typical
+  // nearest-marker distance.
+  double match_m = 0.04;      // > 0
   double lost_support = 0.5;  // body lost below this support; in [0, 1]
   double limb_support = 0.5;  // a limb is unsupported below this share of its markers; in [0, 1]
   bool IsValid(std::string* error) const;

@@ -29,6 +29,10 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+const char* TrackInputName(TrackInput input) {
+  return input == TrackInput::kPoints ? "points" : "detections";
+}
+
 const std::vector<TrackerAlgorithm>& TrackerAlgorithms() {
   // name, optimizer, staged, unstaged iterations, keeps particles, needs pagmo
   static const std::vector<TrackerAlgorithm> kAlgorithms = {
@@ -73,6 +77,12 @@ bool TrackerOptions::IsValid(std::string* error) const {
   if (!TrackerAlgorithmAvailable(*a)) return fail(PagmoMissingMessage("algorithm '" + algorithm + "'"));
   std::string sub;
   if (!likelihood.IsValid(&sub)) return fail("likelihood: " + sub);
+  if (input == TrackInput::kPoints && likelihood.type == "epipolar") {
+    return fail("the epipolar likelihood scores 2-D detections; input points takes the 3-D likelihood");
+  }
+  if (input == TrackInput::kDetections && likelihood.type == "points") {
+    return fail("the points likelihood scores 3-D points; it needs input points");
+  }
   if (!FindConfigPreset(config)) {
     return fail("unknown config '" + config + "' (known: " + ConfigPresetNames() + ")");
   }
@@ -298,8 +308,18 @@ double Tracker::PointPriorCost(const BodyData& data) const {
   return prior_weight_ * sum / std::max(static_cast<double>(n), options_.point_prior_full_points);
 }
 
+namespace {
+
+// The options as the tracker runs them: on 3-D points, the 3-D likelihood.
+TrackerOptions ForInput(TrackerOptions o) {
+  if (o.input == TrackInput::kPoints) o.likelihood.type = "points";
+  return o;
+}
+
+}  // namespace
+
 Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const TrackerOptions& options)
-    : model_(model), rig_(rig), fps_(fps), base_options_(options), options_(options) {
+    : model_(model), rig_(rig), fps_(fps), base_options_(ForInput(options)), options_(ForInput(options)) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   if (!(fps > 0.0) || !std::isfinite(fps)) throw InputError("take.json", 0, "fps", "the frame rate must be > 0");
@@ -312,7 +332,7 @@ Tracker::Tracker(const BodyModel& model, const Rig& rig, double fps, const Track
   sigma_ = Eigen::VectorXd::Constant(kNumBodyParams, f * options.sigma_angle_rad);
   sigma_.head<3>().setConstant(f * options.sigma_translation_m);
 
-  likelihood_ = MakeLikelihood(options.likelihood);
+  likelihood_ = MakeLikelihood(options_.likelihood);
   optimizer_ = MakeOptimizer(options.OptimizerName());
   obs_.SetRig(rig);
   // The robust likelihood's gate: NearestWithin's gated-grid fast path.
@@ -433,6 +453,16 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   }
 }
 
+void Tracker::SetFrame(const Eigen::Matrix3Xd& points, int frame) {
+  SWARMCAP_CHECK(frame >= 0);
+  if (!points.allFinite()) {
+    throw InputError("points.csv", 0, "x", "frame " + std::to_string(frame) + " has a non-finite point");
+  }
+  obs_.SetPoints(points);
+  frame_points_ready_ = false;
+  if (options_.point_prior_weight > 0.0) SetPointPrior(points, options_.point_prior_scale_m, options_.point_prior_weight);
+}
+
 void Tracker::SetMotionPrior(const Eigen::Matrix3Xd& predicted) {
   motion_prior_.Set(predicted, options_.motion_prior_scale_m, options_.motion_prior_weight);
 }
@@ -445,7 +475,12 @@ double Tracker::MotionCost(const Eigen::Ref<const Eigen::Matrix3Xd>& markers) co
 
 const std::vector<TriangulatedPoint>& Tracker::frame_points() {
   if (!frame_points_ready_) {
-    frame_points_ = TriangulateDetections(obs_, options_.auto_init.triangulation);
+    if (obs_.has_points()) {
+      frame_points_.assign(static_cast<size_t>(obs_.num_points()), TriangulatedPoint{});
+      for (int k = 0; k < obs_.num_points(); ++k) frame_points_[k].position = obs_.points().col(k);
+    } else {
+      frame_points_ = TriangulateDetections(obs_, options_.auto_init.triangulation);
+    }
     frame_points_ready_ = true;
   }
   return frame_points_;
@@ -503,7 +538,12 @@ SweepResult Tracker::Sweep(const Eigen::VectorXd& start, double sigma_scale, uin
 bool Tracker::Refine(Eigen::VectorXd* q, double* cost) {
   SWARMCAP_CHECK(q->size() == kNumBodyParams);
   Eigen::VectorXd refined = *q;
-  RefinePose(model_, obs_, options_.refine_options, &refined, refine_data_.get());
+  if (obs_.has_points()) {
+    // 3-D points: articulated ICP within the likelihood's gate.
+    refined = FitPoseToPoints(model_, obs_.points(), refined, kPointRefineRounds, options_.likelihood.point_gate_m);
+  } else {
+    RefinePose(model_, obs_, options_.refine_options, &refined, refine_data_.get());
+  }
   model_.ClampToLimits(&refined);
   if (!refined.allFinite()) return false;
   const double c = Cost(refined);
@@ -528,6 +568,17 @@ bool Tracker::Recenter(Eigen::VectorXd* center, long* evaluations) {
 FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous) {
   const auto t0 = std::chrono::steady_clock::now();
   SetFrame(detections, frame);
+  return TrackCurrentFrame(frame, previous, t0);
+}
+
+FrameEstimate Tracker::TrackFrame(const Eigen::Matrix3Xd& points, int frame, const Eigen::VectorXd& previous) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SetFrame(points, frame);
+  return TrackCurrentFrame(frame, previous, t0);
+}
+
+FrameEstimate Tracker::TrackCurrentFrame(int frame, const Eigen::VectorXd& previous,
+                                         std::chrono::steady_clock::time_point t0) {
   Eigen::VectorXd center = previous;
   long recenter_evaluations = 0;
   const bool recentered = Recenter(&center, &recenter_evaluations);
@@ -583,17 +634,34 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
                       const TrackProgress& progress, const TrackStream* stream) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
+  // 3-D points (TrackInput::kPoints): take.points, never streamed.
+  const bool points = options.input == TrackInput::kPoints;
+  if (points && stream) throw UsageError("a streamed take is tracked from its detections, not from 3-D points");
+  if (points && static_cast<int>(take.points.size()) != take.info.num_frames) {
+    throw InputError("points.csv", 0, "frame",
+                     fmt::format("the take has {} frames but {} frames of 3-D points", take.info.num_frames,
+                                 take.points.size()));
+  }
   // Streaming: the frames come from stream->frame and go to stream->sink.
-  const int n = stream ? take.info.num_frames : take.detections.num_frames();
+  const int n = points ? static_cast<int>(take.points.size())
+                       : (stream ? take.info.num_frames : take.detections.num_frames());
   if (n <= 0 || (stream && stream->has_frame && !stream->has_frame(0))) {
-    throw InputError("detections.csv", 0, "frame", "the take has no frame to track");
+    throw InputError(points ? "points.csv" : "detections.csv", 0, "frame", "the take has no frame to track");
   }
   const Detections* window = &take.detections;
   auto detections_of = [&](int f) -> const Detections& {
     if (stream && (window == &take.detections || window->first_frame() != f)) window = &stream->frame(f);
     return *window;
   };
-  if (detections_of(0).num_views() != take.rig.num_cameras()) {
+  // Frame f's observations into a tracker.
+  auto set_frame = [&](Tracker& t, int f) {
+    if (points) {
+      t.SetFrame(take.points[f], f);
+    } else {
+      t.SetFrame(detections_of(f), f);
+    }
+  };
+  if (!points && detections_of(0).num_views() != take.rig.num_cameras()) {
     throw InputError("detections.csv", 0, "view",
                      "the detections have " + std::to_string(detections_of(0).num_views()) +
                          " views but cameras.json has " + std::to_string(take.rig.num_cameras()));
@@ -609,27 +677,32 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   // The detection noise: estimated as the take is tracked (auto), given, or off.
   NoiseEstimator noise(options.noise);
   double m_per_px = 0.0;  // a pixel's size at the subject (the last pose's root)
-  out.noise_mode = options.NoiseAuto() ? "auto" : (options.noise_px > 0.0 ? "fixed" : "off");
+  // (On 3-D points the detection-noise model is off.)
+  const bool noise_auto = options.NoiseAuto() && !points;
+  out.noise_mode = points ? "off" : (options.NoiseAuto() ? "auto" : (options.noise_px > 0.0 ? "fixed" : "off"));
   // The automatic initialisation is the six-stage annealed PSO's, whatever tracks.
   std::unique_ptr<Tracker> init_tracker;
+  auto init_on = [&](Tracker& t, int frame) {
+    return points ? InitializeAuto(t, take.points[frame], frame) : InitializeAuto(t, detections_of(frame), frame);
+  };
   auto auto_init = [&](int frame) {
-    if (options.algorithm == "apso") return InitializeAuto(tracker, detections_of(frame), frame);
+    if (options.algorithm == "apso") return init_on(tracker, frame);
     if (!init_tracker) {
       TrackerOptions init_options = options;
       init_options.algorithm = "apso";
       init_tracker = std::make_unique<Tracker>(model, take.rig, take.info.fps, init_options);
     }
     init_tracker->SetNoisePx(tracker.noise_px(), m_per_px);
-    return InitializeAuto(*init_tracker, detections_of(frame), frame);
+    return init_on(*init_tracker, frame);
   };
   if (options.init == "truth") {
     out.init = InitializeFromTruth(take, model);
-    tracker.SetFrame(detections_of(0), 0);
+    set_frame(tracker, 0);
     out.init.cost = tracker.Cost(out.init.q);
   } else if (options.init == "pose") {
     out.init.mode = "pose";
     out.init.q = options.init_pose;
-    tracker.SetFrame(detections_of(0), 0);
+    set_frame(tracker, 0);
     out.init.cost = tracker.Cost(out.init.q);
   } else {
     out.init = auto_init(0);
@@ -638,12 +711,12 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   BodyData data(model);
   // The noise: the init pose's residuals on frame 0 start the estimate.
   m_per_px = MetresPerPixel(take.rig, out.init.q.head<3>());
-  if (options.NoiseAuto()) {
+  if (noise_auto) {
     ForwardKinematics(model, out.init.q, &data);
     noise.AddFrame(tracker.observations(), data.markers);
     tracker.SetNoisePx(noise.px(), m_per_px);
   } else {
-    tracker.SetNoisePx(options.noise_px, m_per_px);
+    tracker.SetNoisePx(points ? 0.0 : options.noise_px, m_per_px);
   }
   Eigen::VectorXd previous = out.init.q;
   Eigen::VectorXd before_previous;  // the estimate of frame f - 2, once there is one
@@ -668,15 +741,27 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   for (int f = 0; f < n; ++f) {
     if (f > 0 && stream && stream->has_frame && !stream->has_frame(f)) break;
     long detections = 0;
-    const Detections& dets = detections_of(f);
-    for (int v = 0; v < dets.num_views(); ++v) detections += dets.At(f, v).cols();
+    const Detections* dets = points ? nullptr : &detections_of(f);
+    if (points) {
+      detections = take.points[f].cols();
+    } else {
+      for (int v = 0; v < dets->num_views(); ++v) detections += dets->At(f, v).cols();
+    }
+    // This frame's observations into the tracker.
+    auto set_this_frame = [&]() {
+      if (points) {
+        tracker.SetFrame(take.points[f], f);
+      } else {
+        tracker.SetFrame(*dets, f);
+      }
+    };
     FrameEstimate est;
     const double frame_noise = tracker.noise_px();
     if (detections == 0) {
       // Nothing to see: no search (every pose would score alike); the last
       // pose is held and flagged lost.
       const auto t0 = std::chrono::steady_clock::now();
-      tracker.SetFrame(dets, f);
+      set_this_frame();
       est.frame = f;
       est.q = previous;
       est.fitness = tracker.Cost(previous);
@@ -686,7 +771,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     } else {
       const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
       SetLimbMotionFromHistory(tracker, previous, lost ? Eigen::VectorXd() : before_previous);
-      est = tracker.TrackFrame(dets, f, center);
+      est = points ? tracker.TrackFrame(take.points[f], f, center) : tracker.TrackFrame(*dets, f, center);
       if (may_recover && !lost && f > 0 && last_good >= 0) {
         // The reference: the lowest cost of the last kRecoveryWindow frames.
         // (last_good is f - 1 here: the previous frame was not lost.)
@@ -705,7 +790,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
         // Re-initialise from the detections rather than search around a wrong pose.
         InitResult r = auto_init(f);
         r.frame = f;
-        tracker.SetFrame(dets, f);
+        set_this_frame();
         double cost = tracker.Cost(r.q);
         est.evaluations += r.evaluations + 1;
         if (options.refine) {
@@ -740,7 +825,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     }
     if (!est.held && !lost && f >= 1 && previous_status != "lost") before_previous = previous;
     if (lost) before_previous.resize(0);
-    if (options.NoiseAuto() && !est.held && !lost) {
+    if (noise_auto && !est.held && !lost) {
       // The running estimate, for the next frames.
       noise.AddFrame(tracker.observations(), data.markers);
       m_per_px = MetresPerPixel(take.rig, est.q.head<3>());

@@ -34,6 +34,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -114,7 +115,30 @@ inline constexpr int kMaxParticles = 10000;
 inline constexpr int kMaxIterations = 10000;
 inline constexpr long kMaxEvaluationsPerFrame = 10000000;
 
+// What the tracker observes (TrackerOptions::input).
+//  - kDetections: the take's 2-D detections (the paper's input).
+//  - kPoints (not in the paper; issue 11): the take's 3-D points (a
+//    marker system's reconstruction, points.csv: every point of the frame,
+//    labelled or not; Take::points), scored by the 3-D nearest-point
+//    likelihood (LikelihoodOptions type "points", the robust kernel in
+//    metres). The rest of the tracker is the same: the point prior and
+//    the re-centring use the frame's points themselves (no
+//    triangulation), the refinement is articulated ICP on them
+//    (FitPoseToPoints, kPointRefineRounds rounds within the likelihood's
+//    gate, kept when the cost does not get worse), the quality record
+//    matches markers to points within quality.match_m (a marker matched =
+//    supported), and the automatic (re-)initialisation takes the points as
+//    its triangulated points. The detection-noise model is off (noise_px
+//    is ignored: the thresholds are those set).
+enum class TrackInput { kDetections, kPoints };
+// "detections" / "points".
+const char* TrackInputName(TrackInput input);
+
+// ICP rounds of the refinement on 3-D points (TrackInput::kPoints).
+inline constexpr int kPointRefineRounds = 3;
+
 struct TrackerOptions {
+  TrackInput input = TrackInput::kDetections;
   // The search: a name of TrackerAlgorithms() that this build can run.
   std::string algorithm = "apso";
   LikelihoodOptions likelihood;    // "robust" (ours) or "epipolar" (the paper's)
@@ -330,6 +354,9 @@ class Tracker {
   // triangulates the frame's detections and sets them as the point prior
   // (SetPointPrior may replace it afterwards).
   void SetFrame(const Detections& detections, int frame);
+  // The same for a frame of 3-D points (3 x P, world, metres;
+  // TrackInput::kPoints): the point prior's points are `points`.
+  void SetFrame(const Eigen::Matrix3Xd& points, int frame);
   // The cost of q on the current frame (a full evaluation).
   double Cost(const Eigen::VectorXd& q);
   // The six stages once, from `start`, on the current frame, with every
@@ -355,6 +382,7 @@ class Tracker {
   // SetFrame + Recenter + Sweep(center, 1, frame) + Refine when enabled,
   // timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
+  FrameEstimate TrackFrame(const Eigen::Matrix3Xd& points, int frame, const Eigen::VectorXd& previous);
 
   // An extra cost term for the automatic initialisation (init.h): every
   // point of `points` (3 x P, world, metres) should be explained by a model
@@ -381,6 +409,7 @@ class Tracker {
   // The current frame's triangulated points (TriangulateDetections on
   // observations() with options().auto_init.triangulation): the point
   // prior's when it is on (made by SetFrame), else made on the first call.
+  // On a frame of 3-D points: those points (views 0, rms_px 0).
   const std::vector<TriangulatedPoint>& frame_points();
 
   // The detection noise (px per axis) the following frames are searched
@@ -421,6 +450,9 @@ class Tracker {
     Eigen::VectorXd lower, upper;  // empty when the model has no limits
   };
   class StageObjective;
+  // TrackFrame after SetFrame.
+  FrameEstimate TrackCurrentFrame(int frame, const Eigen::VectorXd& previous,
+                                  std::chrono::steady_clock::time_point t0);
 
   const BodyModel& model_;
   const Rig& rig_;
@@ -512,7 +544,9 @@ struct TrackStream {
 };
 
 // Initialises at frame 0 (options.init) and tracks every frame of the take
-// (of take.detections, or take.info.num_frames frames from `stream`).
+// (of take.detections, or take.info.num_frames frames from `stream`; with
+// options.input kPoints of take.points, which must hold
+// take.info.num_frames frames, and no stream).
 // Throws UsageError for invalid options, InputError for a take it cannot
 // track (views that do not match the rig, no frame, init truth without
 // truth).
