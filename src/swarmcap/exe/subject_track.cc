@@ -115,6 +115,8 @@ Take SubjectTake(const SubjectInputs& in, const BodyModel& model, const Eigen::M
   take.rig = in.take.rig;
   for (Camera& c : take.rig.cameras) c.R = c.R * yup_from_world.transpose();  // cam_from_yup
   take.detections = in.take.detections;
+  take.points.reserve(in.take.points.points.size());
+  for (const Eigen::Matrix3Xd& p : in.take.points.points) take.points.push_back(yup_from_world * p);
   if (in.has_truth) {
     MarkerTrack truth;
     truth.names = model.marker_names();
@@ -155,70 +157,73 @@ nlohmann::json SubjectJson(const SubjectInputs& in) {
           {"markers_not_in_take", absent}};
 }
 
-// --init auto with a subject: the detections of the first frames
-// triangulated, the points labelled with the subject (subject/label_points.h)
-// and the model fitted to the first frame's labelled points. The noise of
-// the detections is not known before tracking, and at 10 mm of noise the
-// default 3 px thresholds keep a third of the markers (too few to tell
-// left from right), so the triangulation is tried at 1, 2 and 4 x
-// auto_init.triangulation's thresholds; each labelling runs over the first
-// kInitFrames frames taken backwards (the labeller picks its best start
-// among them and tracks it into the first frame). The one that labels
-// the most points of the first frame wins (ties: the smaller scale).
+// --init auto with a subject: the first frame's detections triangulated
+// (with --input points: the frame's 3-D points themselves), the points
+// labelled with the subject (subject/label_points.h) and the model fitted
+// to the labelled points. The noise of the detections is not known before
+// tracking, and at 10 mm of noise the default 3 px thresholds keep a third
+// of the markers (too few to tell left from right), so the triangulation
+// is tried at 1, 2, then 4 x auto_init.triangulation's thresholds until 80 %
+// of the subject's markers are labelled; the scale that labels the most
+// points wins (ties: the smaller).
 struct SubjectInit {
   Eigen::VectorXd q;
   int points = 0;
   int labelled = 0;
   double fit_rms_mm = 0.0;
-  double threshold_scale = 0.0;
+  double threshold_scale = 0.0;  // 0 with --input points
   double ms = 0.0;
   bool ok = false;
 };
 
-inline constexpr int kInitFrames = 1;
+// Labels `points` (one frame) with the subject and fits the model to them.
+SubjectInit LabelAndFit(const SubjectInputs& in, const BodyModel& model, std::vector<Eigen::Vector3d> frame_points) {
+  SubjectInit out;
+  out.points = static_cast<int>(frame_points.size());
+  if (frame_points.size() < 3) return out;
+  const std::vector<std::vector<Eigen::Vector3d>> points{std::move(frame_points)};
+  const PointLabelling lab = LabelPoints(in.subject, points);
+  Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
+  for (size_t p = 0; p < points[0].size(); ++p) {
+    const int m = lab.labels[0][p];
+    if (m < 0) continue;
+    target.col(m) = points[0][p];
+    ++out.labelled;
+  }
+  if (out.labelled >= 3) {
+    out.q = lab.poses[0];
+    BodyData data(model);
+    const MarkerFitSummary s = FitPoseToMarkers(model, target, MarkerFitOptions{}, &out.q, &data);
+    out.fit_rms_mm = 1000.0 * s.final_rms_m;
+    out.ok = out.q.allFinite();
+  }
+  return out;
+}
 
-SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel& model, const Take& take,
-                                        const FrameRange& range, const TrackerOptions& options) {
+SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel& model, const Take& take, int frame,
+                                        const TrackerOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   SubjectInit best;
-  const int last = std::min(range.end, range.begin + kInitFrames) - 1;
-  for (const double scale : {1.0, 2.0, 4.0}) {
-    TriangulationOptions tri_options = options.auto_init.triangulation;
-    tri_options.epipolar_threshold_px *= scale;
-    tri_options.reprojection_threshold_px *= scale;
-    std::vector<std::vector<Eigen::Vector3d>> points;  // frames last .. range.begin
-    for (int f = last; f >= range.begin; --f) {
-      points.emplace_back();
-      for (const TriangulatedPoint& p : TriangulateDetections(take.rig, take.detections, f, tri_options)) {
-        points.back().push_back(p.position);
+  if (options.input == TrackInput::kPoints) {
+    const Eigen::Matrix3Xd& p = take.points[frame];
+    std::vector<Eigen::Vector3d> points;
+    for (Eigen::Index k = 0; k < p.cols(); ++k) points.push_back(p.col(k));
+    best = LabelAndFit(in, model, std::move(points));
+  } else {
+    for (const double scale : {1.0, 2.0, 4.0}) {
+      TriangulationOptions tri_options = options.auto_init.triangulation;
+      tri_options.epipolar_threshold_px *= scale;
+      tri_options.reprojection_threshold_px *= scale;
+      std::vector<Eigen::Vector3d> points;
+      for (const TriangulatedPoint& p : TriangulateDetections(take.rig, take.detections, frame, tri_options)) {
+        points.push_back(p.position);
       }
+      SubjectInit out = LabelAndFit(in, model, std::move(points));
+      out.threshold_scale = scale;
+      if (scale == 1.0 || (out.ok && (!best.ok || out.labelled > best.labelled))) best = std::move(out);
+      // Most of the subject's markers labelled: the thresholds were wide enough.
+      if (best.ok && best.labelled >= 0.8 * static_cast<double>(model.num_markers())) break;
     }
-    SubjectInit out;
-    out.threshold_scale = scale;
-    out.points = static_cast<int>(points.back().size());
-    size_t total = 0;
-    for (const auto& p : points) total += p.size();
-    if (total >= 3) {
-      const PointLabelling lab = LabelPoints(in.subject, points);
-      Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
-      for (size_t p = 0; p < points.back().size(); ++p) {
-        const int m = lab.labels.back()[p];
-        if (m < 0) continue;
-        target.col(m) = points.back()[p];
-        ++out.labelled;
-      }
-      if (out.labelled >= 3) {
-        out.q = lab.poses.back();
-        BodyData data(model);
-        const MarkerFitSummary s = FitPoseToMarkers(model, target, MarkerFitOptions{}, &out.q, &data);
-        out.fit_rms_mm = 1000.0 * s.final_rms_m;
-        out.ok = out.q.allFinite();
-      }
-    }
-    if (out.ok && (!best.ok || out.labelled > best.labelled)) best = std::move(out);
-    if (!best.ok && scale == 1.0) best = out;  // reported when no scale labels
-    // Most of the subject's markers labelled: the thresholds were wide enough.
-    if (best.ok && best.labelled >= 0.8 * static_cast<double>(model.num_markers())) break;
   }
   best.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return best;
@@ -235,6 +240,47 @@ std::vector<std::string> RowLabelNames(const std::vector<std::pair<int, int>>& s
     out.push_back(m >= 0 ? names[static_cast<size_t>(m)] : std::string());
   }
   return out;
+}
+
+// labels.csv with --input points: every 3-D point's marker under the
+// tracked poses. Per frame, the (marker, point) pairs closer than match_m
+// are taken nearest first, one-to-one; a point left over is a ghost (-1).
+// labels[frame][k] for take.points[frame] column k.
+std::vector<std::vector<int>> LabelFramePoints(const Take& take, const MarkerTrack& markers, double match_m) {
+  std::vector<std::vector<int>> labels(take.points.size());
+  for (size_t f = 0; f < take.points.size(); ++f) labels[f].assign(take.points[f].cols(), -1);
+  struct Pair {
+    double d2;
+    int marker, point;
+  };
+  std::vector<Pair> pairs;
+  std::vector<char> marker_used, point_used;
+  const double gate2 = match_m * match_m;
+  for (int i = 0; i < markers.size(); ++i) {
+    const int f = markers.frames[i];
+    if (f < 0 || f >= static_cast<int>(take.points.size())) continue;
+    const Eigen::Matrix3Xd& pts = take.points[f];
+    const Eigen::Matrix3Xd& x = markers.positions[i];
+    pairs.clear();
+    for (int m = 0; m < x.cols(); ++m) {
+      if (!x.col(m).allFinite()) continue;
+      for (Eigen::Index k = 0; k < pts.cols(); ++k) {
+        const double d2 = (pts.col(k) - x.col(m)).squaredNorm();
+        if (d2 <= gate2) pairs.push_back({d2, m, static_cast<int>(k)});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.d2 < b.d2 || (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.point < b.point)));
+    });
+    marker_used.assign(x.cols(), 0);
+    point_used.assign(pts.cols(), 0);
+    for (const Pair& p : pairs) {
+      if (marker_used[p.marker] || point_used[p.point]) continue;
+      marker_used[p.marker] = point_used[p.point] = 1;
+      labels[f][p.point] = p.marker;
+    }
+  }
+  return labels;
 }
 
 }  // namespace
@@ -315,10 +361,17 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   if (options_in.init != "truth" && options_in.init != "auto") {
     throw UsageError("track --subject: --init must be truth or auto");
   }
+  const bool points = options_in.input == TrackInput::kPoints;
   OutputRule r = rule;
   r.inputs.push_back(take_dir);
   r.inputs.push_back(subject_arg);
   OutputFolder out(out_dir, r);
+  std::error_code ec;
+  if (points && !fs::exists(take_dir + "/points.csv", ec)) {
+    throw InputError(take_dir + "/points.csv", 0, "",
+                     "no such file: --input points tracks the take's 3-D points (points.csv, written by synth "
+                     "--markers); use --input detections");
+  }
   const SubjectInputs in = ReadSubjectInputs(take_dir, subject_arg);
   const BodyModel model = SubjectMarkerModel(in.subject);
   const Eigen::Matrix3d yup = YUpFromTakeWorld(in.take.info, take_dir);
@@ -337,7 +390,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
                                    range.begin));
     }
   } else {
-    init = InitializeFromSubjectLabels(in, model, take, range, options);
+    init = InitializeFromSubjectLabels(in, model, take, range.begin, options);
     if (init.ok) {
       options.init = "pose";
       options.init_pose = init.q;
@@ -348,12 +401,15 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     auto printer = std::make_shared<ProgressPrinter>("track", ::isatty(STDERR_FILENO) != 0);
     progress = [printer](int done, int total) { printer->Update(done, total); };
   }
-  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smoother, range, &model);
+  // The smoother reprojects into the detections: not for 3-D points.
+  SmootherOptions smooth = smoother;
+  if (points) smooth.mode = SmoothMode::kOff;
+  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smooth, range, &model);
   if (options_in.init == "auto") {
     nlohmann::json& j = report.summary["init"];
     j["mode"] = "auto";
     j["method"] = init.ok ? "subject-labelling" : "heading-search";
-    j["subject_labelling"] = {{"triangulated_points", init.points},
+    j["subject_labelling"] = {{points ? "points" : "triangulated_points", init.points},
                               {"labelled_points", init.labelled},
                               {"threshold_scale", init.threshold_scale},
                               {"fit_rms_mm", init.fit_rms_mm},
@@ -361,24 +417,40 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   }
   report.summary["subject"] = SubjectJson(in);
   report.summary["yup_from_take_world"] = Matrix3Json(yup);
+  std::vector<std::vector<int>> labels;
   DetectionLabelOptions label_options;
-  label_options.match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
-  label_options.refine_passes = label_passes;
-  const std::vector<std::vector<int>> labels =
-      LabelDetections(take.rig, take.detections, report.result.markers, label_options);
+  if (points) {
+    report.summary["input"] = "points";
+    report.summary["likelihood_points"] = {{"gate_m", options.likelihood.point_gate_m},
+                                           {"kernel_scale_m", options.likelihood.point_kernel_scale_m}};
+    report.summary["quality"]["thresholds"]["match_m"] = options.quality.match_m;
+    // Within the likelihood's gate: a point the tracked marker explains.
+    labels = LabelFramePoints(take, report.result.markers, options.likelihood.point_gate_m);
+  } else {
+    label_options.match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
+    label_options.refine_passes = label_passes;
+    labels = LabelDetections(take.rig, take.detections, report.result.markers, label_options);
+  }
   long labelled = 0, total = 0;
   for (const std::vector<int>& l : labels) {
     total += static_cast<long>(l.size());
     for (int m : l) labelled += m >= 0 ? 1 : 0;
   }
-  report.summary["labels"] = {{"file", "labels.csv"},         {"match_px", label_options.match_px},
-                              {"refine_passes", label_passes}, {"labelled", labelled},
-                              {"detections", total}};
+  if (points) {
+    report.summary["labels"] = {{"file", "labels.csv"}, {"match_m", options.likelihood.point_gate_m},
+                                {"labelled", labelled}, {"points", total}};
+  } else {
+    report.summary["labels"] = {{"file", "labels.csv"},         {"match_px", label_options.match_px},
+                                {"refine_passes", label_passes}, {"labelled", labelled},
+                                {"detections", total}};
+  }
   for (Eigen::Matrix3Xd& x : report.result.markers.positions) x = yup.transpose() * x;  // the take's world
   report.summary["c3d"] = {{"file", "markers.c3d"}, {"units", "mm"}};
   WriteTrackFiles(out, report.result, report.motion, report.summary);
-  const std::vector<std::pair<int, int>> slots = DetectionRowSlots(
-      take_dir + "/detections.csv", take.info.num_frames, static_cast<int>(take.info.views.size()));
+  const std::vector<std::pair<int, int>> slots =
+      points ? PointRowSlots(take_dir + "/points.csv", take.info.num_frames)
+             : DetectionRowSlots(take_dir + "/detections.csv", take.info.num_frames,
+                                 static_cast<int>(take.info.views.size()));
   WriteRowLabelsCsv(out.Path("labels.csv"), slots, labels, model.marker_names());
   // The tracked markers as a labelled C3D (what Vicon, Qualisys, Visual3D
   // and OpenSim open), on the take's frame grid.
