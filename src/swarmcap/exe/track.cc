@@ -318,7 +318,7 @@ void AddTrackCommand(CLI::App& app) {
                a->take, r.result.frames.size(), range, opt.algorithm, points ? "points" : opt.likelihood.type, opt.config, opt.seed,
                r.summary["median_ms"].get<double>(),
                r.summary["evaluations_per_frame"]["mean"].get<double>());
-    if (smooth.mode != SmoothMode::kOff) {
+    if (smooth.mode != SmoothMode::kOff && r.smooth.mode != "off") {  // --input points: no smoother
       fmt::print("  smoothed ({}): cost {:.1f} -> {:.1f}, {:.2f} ms per frame\n", r.smooth.mode, r.smooth.cost_before,
                  r.smooth.cost_after, r.smooth.ms_per_frame);
     }
