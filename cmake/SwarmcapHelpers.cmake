@@ -21,6 +21,14 @@ if(SWARMCAP_SANITIZE)
   target_compile_options(swarmcap_options INTERFACE
     $<BUILD_INTERFACE:-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined>)
   target_link_options(swarmcap_options INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
+  # Eigen assumes malloc unaligned under ASan (__SANITIZE_ADDRESS__) and then
+  # keeps its own offset in front of every block, while the libraries we link
+  # (pagmo, Ceres) and an uninstrumented consumer were built with glibc's
+  # 16-byte-aligned malloc: an Eigen vector allocated on one side and freed on
+  # the other is a heap-buffer-overflow or a bad free (pagmo::cmaes's members,
+  # the package consumer). glibc and the ASan allocator both return 16-byte
+  # aligned blocks on x86-64 (Eigen asserts it in this build), so say so.
+  target_compile_definitions(swarmcap_options INTERFACE $<BUILD_INTERFACE:EIGEN_MALLOC_ALREADY_ALIGNED=1>)
 endif()
 
 # swarmcap_add_library(NAME SRCS a.cc b.cc DEPS other_module ... LIBS external ...)
