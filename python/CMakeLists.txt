@@ -21,11 +21,15 @@ if(SWARMCAP_BUILD_TESTS AND TARGET swarmcap)
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SWARMCAP_BINARY=$<TARGET_FILE:swarmcap>"
     TIMEOUT 600)
   # A sanitized module (scripts/test.sh --sanitize) needs the ASan runtime loaded first into the
-  # uninstrumented interpreter; Python's own allocations are not ours to leak-check.
+  # uninstrumented interpreter; Python's own allocations are not ours to leak-check. libstdc++ is
+  # preloaded too: Python does not link it, so at ASan's start its __cxa_throw interceptor finds no
+  # real __cxa_throw and the module's first exception (an InputError) aborts the interpreter.
   if(SWARMCAP_SANITIZE)
     execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
                     OUTPUT_VARIABLE _swarmcap_libasan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                    OUTPUT_VARIABLE _swarmcap_libstdcxx OUTPUT_STRIP_TRAILING_WHITESPACE)
     set_property(TEST python_tests APPEND PROPERTY ENVIRONMENT
-                 "LD_PRELOAD=${_swarmcap_libasan};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+                 "LD_PRELOAD=${_swarmcap_libasan}:${_swarmcap_libstdcxx};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
   endif()
 endif()
