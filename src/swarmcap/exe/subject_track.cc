@@ -242,47 +242,6 @@ std::vector<std::string> RowLabelNames(const std::vector<std::pair<int, int>>& s
   return out;
 }
 
-// labels.csv with --input points: every 3-D point's marker under the
-// tracked poses. Per frame, the (marker, point) pairs closer than match_m
-// are taken nearest first, one-to-one; a point left over is a ghost (-1).
-// labels[frame][k] for take.points[frame] column k.
-std::vector<std::vector<int>> LabelFramePoints(const Take& take, const MarkerTrack& markers, double match_m) {
-  std::vector<std::vector<int>> labels(take.points.size());
-  for (size_t f = 0; f < take.points.size(); ++f) labels[f].assign(take.points[f].cols(), -1);
-  struct Pair {
-    double d2;
-    int marker, point;
-  };
-  std::vector<Pair> pairs;
-  std::vector<char> marker_used, point_used;
-  const double gate2 = match_m * match_m;
-  for (int i = 0; i < markers.size(); ++i) {
-    const int f = markers.frames[i];
-    if (f < 0 || f >= static_cast<int>(take.points.size())) continue;
-    const Eigen::Matrix3Xd& pts = take.points[f];
-    const Eigen::Matrix3Xd& x = markers.positions[i];
-    pairs.clear();
-    for (int m = 0; m < x.cols(); ++m) {
-      if (!x.col(m).allFinite()) continue;
-      for (Eigen::Index k = 0; k < pts.cols(); ++k) {
-        const double d2 = (pts.col(k) - x.col(m)).squaredNorm();
-        if (d2 <= gate2) pairs.push_back({d2, m, static_cast<int>(k)});
-      }
-    }
-    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
-      return a.d2 < b.d2 || (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.point < b.point)));
-    });
-    marker_used.assign(x.cols(), 0);
-    point_used.assign(pts.cols(), 0);
-    for (const Pair& p : pairs) {
-      if (marker_used[p.marker] || point_used[p.point]) continue;
-      marker_used[p.marker] = point_used[p.point] = 1;
-      labels[f][p.point] = p.marker;
-    }
-  }
-  return labels;
-}
-
 }  // namespace
 
 FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_arg, const std::string& out_dir,
@@ -425,7 +384,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
                                            {"kernel_scale_m", options.likelihood.point_kernel_scale_m}};
     report.summary["quality"]["thresholds"]["match_m"] = options.quality.match_m;
     // Within the likelihood's gate: a point the tracked marker explains.
-    labels = LabelFramePoints(take, report.result.markers, options.likelihood.point_gate_m);
+    labels = LabelFramePoints(take.points, report.result.markers, options.likelihood.point_gate_m);
   } else {
     label_options.match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
     label_options.refine_passes = label_passes;

@@ -33,38 +33,22 @@ bool DetectionLabelOptions::IsValid(std::string* error) const {
 
 namespace {
 
-struct Pair {
-  double d2;
-  int marker, detection;
-};
-
-// Projection labelling of one frame (obs holds it) into labels[f * nv + v].
+// Projection labelling of one frame (obs holds it) into views_out[v].
 void LabelFrame(const FrameObservations& obs, const Eigen::Matrix3Xd& x, double match_px, std::vector<int>* views_out,
-                std::vector<Pair>* pairs, std::vector<char>* marker_used, std::vector<char>* detection_used) {
+                NearestFirstAssignment* assignment) {
   const double gate2 = match_px * match_px;
   for (int v = 0; v < obs.num_views(); ++v) {
     const Eigen::Matrix2Xd& det = obs.undistorted(v);
-    pairs->clear();
+    assignment->Clear();
     for (int m = 0; m < x.cols(); ++m) {
       Eigen::Vector2d px;
       if (!x.col(m).allFinite() || !obs.Project(v, Eigen::Vector3d(x.col(m)), &px)) continue;
       for (int k = 0; k < det.cols(); ++k) {
         const double d2 = (det.col(k) - px).squaredNorm();
-        if (d2 <= gate2) pairs->push_back({d2, m, k});
+        if (d2 <= gate2) assignment->Add(d2, m, k);
       }
     }
-    std::sort(pairs->begin(), pairs->end(), [](const Pair& a, const Pair& b) {
-      return a.d2 < b.d2 || (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.detection < b.detection)));
-    });
-    marker_used->assign(x.cols(), 0);
-    detection_used->assign(det.cols(), 0);
-    std::vector<int>& out = views_out[v];
-    std::fill(out.begin(), out.end(), -1);
-    for (const Pair& p : *pairs) {
-      if ((*marker_used)[p.marker] || (*detection_used)[p.detection]) continue;
-      (*marker_used)[p.marker] = (*detection_used)[p.detection] = 1;
-      out[p.detection] = p.marker;
-    }
+    assignment->Assign(static_cast<int>(x.cols()), &views_out[v]);
   }
 }
 
@@ -106,6 +90,21 @@ std::optional<Eigen::Vector3d> TriangulateLabelled(const FrameObservations& obs,
 
 }  // namespace
 
+void NearestFirstAssignment::Assign(int num_markers, std::vector<int>* labels) {
+  std::sort(pairs_.begin(), pairs_.end(), [](const Pair& a, const Pair& b) {
+    return a.d2 < b.d2 ||
+           (a.d2 == b.d2 && (a.marker < b.marker || (a.marker == b.marker && a.observation < b.observation)));
+  });
+  marker_used_.assign(static_cast<size_t>(num_markers), 0);
+  observation_used_.assign(labels->size(), 0);
+  std::fill(labels->begin(), labels->end(), -1);
+  for (const Pair& p : pairs_) {
+    if (marker_used_[p.marker] || observation_used_[p.observation]) continue;
+    marker_used_[p.marker] = observation_used_[p.observation] = 1;
+    (*labels)[p.observation] = p.marker;
+  }
+}
+
 std::vector<std::vector<int>> LabelDetections(const Rig& rig, const Detections& detections,
                                               const MarkerTrack& markers, const DetectionLabelOptions& options) {
   std::string error;
@@ -127,14 +126,13 @@ std::vector<std::vector<int>> LabelDetections(const Rig& rig, const Detections& 
 
   FrameObservations obs;
   obs.SetRig(rig);
-  std::vector<Pair> pairs;
-  std::vector<char> marker_used, detection_used;
+  NearestFirstAssignment assignment;
   auto label_all = [&](const std::vector<Eigen::Matrix3Xd>* moved, double match_px) {
     for (size_t o = 0; o < order.size(); ++o) {
       const int f = markers.frames[order[o]];
       obs.SetFrame(detections, f);
       LabelFrame(obs, moved ? (*moved)[o] : markers.positions[order[o]], match_px,
-                 &labels[static_cast<size_t>(f) * nv], &pairs, &marker_used, &detection_used);
+                 &labels[static_cast<size_t>(f) * nv], &assignment);
     }
   };
   label_all(nullptr, options.refine_passes > 0 ? options.measure_scale * options.match_px : options.match_px);
@@ -180,6 +178,31 @@ std::vector<std::vector<int>> LabelDetections(const Rig& rig, const Detections& 
       }
     }
     label_all(&moved, options.match_px);
+  }
+  return labels;
+}
+
+std::vector<std::vector<int>> LabelFramePoints(const std::vector<Eigen::Matrix3Xd>& points,
+                                               const MarkerTrack& markers, double match_m) {
+  SWARMCAP_CHECK(match_m > 0.0);
+  std::vector<std::vector<int>> labels(points.size());
+  for (size_t f = 0; f < points.size(); ++f) labels[f].assign(points[f].cols(), -1);
+  NearestFirstAssignment assignment;
+  const double gate2 = match_m * match_m;
+  for (int i = 0; i < markers.size(); ++i) {
+    const int f = markers.frames[i];
+    if (f < 0 || f >= static_cast<int>(points.size())) continue;
+    const Eigen::Matrix3Xd& pts = points[f];
+    const Eigen::Matrix3Xd& x = markers.positions[i];
+    assignment.Clear();
+    for (int m = 0; m < x.cols(); ++m) {
+      if (!x.col(m).allFinite()) continue;
+      for (Eigen::Index k = 0; k < pts.cols(); ++k) {
+        const double d2 = (pts.col(k) - x.col(m)).squaredNorm();
+        if (d2 <= gate2) assignment.Add(d2, m, static_cast<int>(k));
+      }
+    }
+    assignment.Assign(static_cast<int>(x.cols()), &labels[f]);
   }
   return labels;
 }

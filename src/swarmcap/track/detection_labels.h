@@ -1,10 +1,16 @@
-// Which marker every 2-D detection is (issue 11: labels.csv of `track
+// Which marker every observation is (issue 11: labels.csv of `track
 // --subject`, and the labelling floor of `fit --subject`), given the 3-D
-// markers of a track or a fit.
+// markers of a track or a fit: a 2-D detection (LabelDetections) or a 3-D
+// point (LabelFramePoints).
 //
-// Projection labelling: per frame and view, the (marker, detection) pairs
-// whose undistorted pixel distance is at most match_px are taken nearest
-// first, one to one; a detection left over is a ghost (-1).
+// Nearest first, one to one (NearestFirstAssignment): of the (marker,
+// observation) pairs within the match radius, the closest is taken, then
+// the closest of those whose marker and observation are both still free,
+// and so on (ties: the lower marker, then the lower observation); an
+// observation left over is a ghost (-1).
+//
+// Projection labelling: per frame and view, the pairs of projected markers
+// and detections at most match_px apart (undistorted pixels).
 //
 // Refinement (refine_passes > 0): a model's markers sit off the real skin
 // markers by what the model cannot follow (soft tissue, a spine it does not
@@ -22,10 +28,33 @@
 
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "swarmcap/camera/rig.h"
 #include "swarmcap/io/take_files.h"
 
 namespace swarmcap {
+
+// The nearest-first, one-to-one assignment above, with its buffers kept
+// between calls.
+class NearestFirstAssignment {
+ public:
+  void Clear() { pairs_.clear(); }
+  // A candidate pair (squared distance d2, within the caller's gate).
+  void Add(double d2, int marker, int observation) { pairs_.push_back({d2, marker, observation}); }
+  // (*labels)[k] = the marker observation k was given, -1 for none; labels
+  // holds every observation (the pairs' observations index it), markers
+  // are 0 .. num_markers - 1.
+  void Assign(int num_markers, std::vector<int>* labels);
+
+ private:
+  struct Pair {
+    double d2;
+    int marker, observation;
+  };
+  std::vector<Pair> pairs_;
+  std::vector<char> marker_used_, observation_used_;
+};
 
 struct DetectionLabelOptions {
   double match_px = 12.0;      // match radius (undistorted px), > 0
@@ -45,5 +74,11 @@ struct DetectionLabelOptions {
 // (NaN columns: a marker not placed in that frame).
 std::vector<std::vector<int>> LabelDetections(const Rig& rig, const Detections& detections,
                                               const MarkerTrack& markers, const DetectionLabelOptions& options);
+
+// labels[frame][k]: the marker of point k of points[frame] (3 x K_f, the
+// markers' world), pairs at most match_m apart (metres, > 0) assigned as
+// above, -1 for a ghost; frames the track does not hold stay -1.
+std::vector<std::vector<int>> LabelFramePoints(const std::vector<Eigen::Matrix3Xd>& points,
+                                               const MarkerTrack& markers, double match_m);
 
 }  // namespace swarmcap

@@ -78,13 +78,55 @@ TEST(DetectionLabels, FramesNotTrackedStayUnlabelled) {
   const int nv = take.detections.num_views();
   for (int f = 0; f < take.detections.num_frames(); ++f) {
     for (int v = 0; v < nv; ++v) {
-      for (int m : labels[static_cast<size_t>(f) * nv + v]) {
-        if (f >= 5) EXPECT_EQ(m, -1);
-      }
+      if (f < 5) continue;
+      for (int m : labels[static_cast<size_t>(f) * nv + v]) EXPECT_EQ(m, -1);
     }
   }
   const auto none = LabelDetections(take.rig, take.detections, MarkerTrack{}, o);
   for (const auto& l : none) {
+    for (int m : l) EXPECT_EQ(m, -1);
+  }
+}
+
+TEST(NearestFirstAssignment, ClosestPairsFirstOneToOneTiesToTheLowerMarker) {
+  NearestFirstAssignment a;
+  std::vector<int> labels(3, 7);  // overwritten: every observation gets a label or -1
+  a.Add(4.0, 0, 0);
+  a.Add(1.0, 1, 0);  // marker 1 is closer to observation 0 than marker 0 is
+  a.Add(9.0, 0, 1);
+  a.Add(2.0, 2, 1);  // marker 2 and marker 3 tie for observation 1: the lower takes it
+  a.Add(2.0, 3, 1);
+  a.Assign(4, &labels);
+  EXPECT_EQ(labels, (std::vector<int>{1, 2, -1}));
+  a.Clear();
+  a.Assign(4, &labels);
+  EXPECT_EQ(labels, (std::vector<int>{-1, -1, -1}));
+}
+
+TEST(DetectionLabels, PointsAreLabelledByTheNearestMarker) {
+  const Take take = WalkTake(0.0);
+  const MarkerTrack& truth = *take.truth;
+  // Each frame's points: its markers in reverse order, 5 mm off, and a
+  // ghost far from all of them.
+  std::vector<Eigen::Matrix3Xd> points;
+  for (const Eigen::Matrix3Xd& x : truth.positions) {
+    Eigen::Matrix3Xd p(3, x.cols() + 1);
+    for (int m = 0; m < x.cols(); ++m) p.col(x.cols() - 1 - m) = x.col(m) + Eigen::Vector3d(0.005, 0, 0);
+    p.col(x.cols()) = Eigen::Vector3d(10, 10, 10);
+    points.push_back(p);
+  }
+  points.emplace_back(3, 2);  // a frame the track does not hold
+  points.back().setZero();
+  const auto labels = LabelFramePoints(points, truth, 0.02);
+  ASSERT_EQ(labels.size(), points.size());
+  for (size_t f = 0; f + 1 < points.size(); ++f) {
+    const int n = static_cast<int>(truth.positions[f].cols());
+    for (int k = 0; k < n; ++k) EXPECT_EQ(labels[f][k], n - 1 - k) << f;
+    EXPECT_EQ(labels[f][n], -1);
+  }
+  EXPECT_EQ(labels.back(), (std::vector<int>{-1, -1}));
+  // A radius under the 5 mm offset matches nothing.
+  for (const auto& l : LabelFramePoints(points, truth, 0.004)) {
     for (int m : l) EXPECT_EQ(m, -1);
   }
 }
