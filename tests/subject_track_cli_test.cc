@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "swarmcap/io/c3d.h"
@@ -121,6 +122,45 @@ TEST_F(SubjectTrackCliTest, FitIsTheSubjectsFloor) {
   EXPECT_NEAR(summary["label_floor"]["f1"].get<double>(), f1, 1e-9);
   EXPECT_NEAR(j["label_floor"]["f1"].get<double>(), f1, 1e-9);
   EXPECT_EQ(summary["labels"]["match_px"].get<double>(), 12.0);
+  // joints.csv: the model's 14 joint centres of every frame, in the world of
+  // markers.csv: the hip-knee distance is the subject's femur and LKNE, which
+  // rides the femur, keeps its calibrated distance from the hip.
+  const nlohmann::json subject = nlohmann::json::parse(std::ifstream(dir_ + "/subject/subject.json"));
+  double femur = -1.0, lkne_offset = -1.0;
+  for (const nlohmann::json& b : subject["bones"]) {
+    if (b["joint"] == "l_knee") femur = b["length_m"].get<double>();
+  }
+  for (const nlohmann::json& m : subject["markers"]) {
+    if (m["label"] == "LKNE") {
+      ASSERT_EQ(m["segment"], "l_hip");
+      lkne_offset = Eigen::Vector3d(m["offset"][0].get<double>(), m["offset"][1].get<double>(),
+                                    m["offset"][2].get<double>()).norm();
+    }
+  }
+  ASSERT_GT(femur, 0.0);
+  ASSERT_GT(lkne_offset, 0.0);
+  const std::vector<std::string> joints = ReadLines(out + "/joints.csv");
+  ASSERT_EQ(joints.size(), 1u + 30u * 14u);
+  EXPECT_EQ(joints[0], "frame,marker,x,y,z");
+  std::map<std::pair<int, std::string>, Eigen::Vector3d> at;  // (frame, name) -> position
+  for (const std::vector<std::string>* file : {&joints, &markers}) {
+    for (size_t i = 1; i < file->size(); ++i) {
+      std::stringstream row((*file)[i]);
+      std::string frame, name, x, y, z;
+      std::getline(row, frame, ',');
+      std::getline(row, name, ',');
+      std::getline(row, x, ',');
+      std::getline(row, y, ',');
+      std::getline(row, z, ',');
+      at[{std::stoi(frame), name}] = Eigen::Vector3d(std::stod(x), std::stod(y), std::stod(z));
+    }
+  }
+  for (int f = 0; f < 30; f += 7) {
+    ASSERT_TRUE(at.count({f, "l_hip"}) && at.count({f, "l_knee"}) && at.count({f, "LKNE"})) << f;
+    EXPECT_NEAR((at[{f, "l_knee"}] - at[{f, "l_hip"}]).norm(), femur, 1e-6) << f;
+    EXPECT_NEAR((at[{f, "LKNE"}] - at[{f, "l_hip"}]).norm(), lkne_offset, 1e-6) << f;
+  }
+  EXPECT_EQ(summary["joints"]["file"], "joints.csv");
   EXPECT_EQ(RunCli("fit --take " + dir_ + "/take --subject " + dir_ + "/subject --match-px 0 --out " + dir_ + "/e0")
                 .code,
             2);
@@ -153,6 +193,22 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     EXPECT_GT(F1(labels, truth), 0.97) << init;
     EXPECT_TRUE(NamesMarker(ReadLines(out + "/markers.csv"), "LFHD"));
     EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
+    // joints.csv: the 14 joint centres of every tracked frame.
+    EXPECT_EQ(ReadLines(out + "/joints.csv").size(), 1u + 30u * 14u);
+    // `swarmcap eval` reads the subject's labels and gives track's own figures.
+    const auto e = RunCli("eval --take " + dir_ + "/take --estimate " + out + "/markers.csv --json", false);
+    ASSERT_EQ(e.code, 0) << e.out;
+    const nlohmann::json ej = nlohmann::json::parse(e.out);
+    EXPECT_NEAR(ej["mean_mm"].get<double>(), j["eval"]["mean_mm"].get<double>(), 1e-6);
+    EXPECT_EQ(ej["markers"].get<int>(), 39);
+    EXPECT_TRUE(ej["ignored_markers"].empty());
+    // joints.csv against the fit's: the 14 joints; a truth of fewer joints
+    // leaves the others out and says so.
+    if (fs::exists(dir_ + "/fit/joints.csv")) {
+      const auto jf = RunCli("eval --truth " + dir_ + "/fit/joints.csv --estimate " + out + "/joints.csv", false);
+      ASSERT_EQ(jf.code, 0) << jf.out;
+      EXPECT_NE(jf.out.find("14 markers"), std::string::npos) << jf.out;
+    }
     // markers.c3d: the tracked markers, labelled, in millimetres; LFHD of
     // the first tracked frame as markers.csv has it.
     const C3dData c3d = ReadC3d(out + "/markers.c3d");

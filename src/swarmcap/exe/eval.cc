@@ -15,6 +15,7 @@
 #include "swarmcap/exe/commands.h"
 #include "swarmcap/exe/pipeline.h"
 #include "swarmcap/io/output_folder.h"
+#include "swarmcap/io/marker_take.h"
 #include "swarmcap/io/take_files.h"
 #include "swarmcap/util/error.h"
 #include "swarmcap/util/text.h"
@@ -81,6 +82,49 @@ LabelRows TakeLabelRows(const std::string& take, const std::string& labels_of, c
                                  counts.empty() ? "the take has neither detections.csv nor points.csv" : counts));
   }
   return fits[0];
+}
+
+// The truth and the estimate as eval compares them. Files of the 19 virtual
+// markers (every truth name one of them, all 19 present) read as such;
+// otherwise (a subject's labels, joints.csv against a recording's joint
+// centres) the markers are the truth's names, in the order they first
+// appear, and an estimated marker the truth does not name is left out
+// (*ignored lists them).
+struct EvalTracks {
+  MarkerTrack truth, estimate;
+  std::vector<std::string> ignored;
+};
+
+EvalTracks ReadEvalTracks(const std::string& truth_path, const std::string& estimate_path) {
+  const std::vector<std::string> truth_names = MarkerCsvNames(truth_path);
+  const std::vector<std::string> estimate_names = MarkerCsvNames(estimate_path);
+  auto builtin = [](const std::vector<std::string>& names) {
+    return std::all_of(names.begin(), names.end(), [](const std::string& n) { return MarkerIndex(n) >= 0; });
+  };
+  EvalTracks out;
+  if (static_cast<int>(truth_names.size()) == kNumMarkers && builtin(truth_names) && builtin(estimate_names)) {
+    out.truth = ReadMarkerCsv(truth_path);
+    out.estimate = ReadMarkerCsv(estimate_path);
+    return out;
+  }
+  std::vector<std::string> all = truth_names;
+  for (const std::string& n : estimate_names) {
+    if (std::find(truth_names.begin(), truth_names.end(), n) == truth_names.end()) {
+      all.push_back(n);
+      out.ignored.push_back(n);
+    }
+  }
+  const int n = static_cast<int>(truth_names.size());
+  auto as_track = [&](const NamedMarkerTrack& t) {
+    MarkerTrack m;
+    m.names = truth_names;
+    m.frames = t.frames;
+    for (const Eigen::Matrix3Xd& x : t.positions) m.positions.push_back(x.leftCols(n));
+    return m;
+  };
+  out.truth = as_track(ReadNamedMarkerCsv(truth_path, all));
+  out.estimate = as_track(ReadNamedMarkerCsv(estimate_path, all));
+  return out;
 }
 
 }  // namespace
@@ -158,11 +202,17 @@ void AddEvalCommand(CLI::App& app) {
       labels = ScoreRowLabels(est, truth);
     }
     std::optional<EvalResult> markers;
-    if (!a->estimate.empty()) markers = Evaluate(ReadMarkerCsv(a->truth), ReadMarkerCsv(a->estimate), o);
+    std::vector<std::string> ignored;
+    if (!a->estimate.empty()) {
+      EvalTracks tracks = ReadEvalTracks(a->truth, a->estimate);
+      markers = Evaluate(tracks.truth, tracks.estimate, o);
+      ignored = std::move(tracks.ignored);
+    }
     if (markers && !a->per_frame.empty()) WritePerFrameCsv(a->per_frame, *markers);
 
     if (a->json) {
       nlohmann::json j = markers ? EvalResultToJson(*markers) : nlohmann::json::object();
+      if (markers) j["ignored_markers"] = ignored;
       if (labels) {
         nlohmann::ordered_json l;
         l["labels"] = a->labels;
@@ -176,6 +226,11 @@ void AddEvalCommand(CLI::App& app) {
       return;
     }
     if (markers) std::printf("%s", EvalResultToText(*markers).c_str());
+    if (!ignored.empty()) {
+      std::string list;
+      for (size_t i = 0; i < ignored.size(); ++i) list += (i ? ", " : "") + EscapeForTerminal(ignored[i], 40);
+      std::printf("not in the truth, left out: %s\n", list.c_str());
+    }
     if (labels) {
       const LabelScore& t = labels->total;
       std::printf("labels: precision %.4f recall %.4f F1 %.4f (%ld correct, %ld wrong or ghost labelled, %ld missed; "

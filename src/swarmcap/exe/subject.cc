@@ -25,6 +25,7 @@ namespace {
 struct SubjectArgs {
   std::string c3d, vsk, markerset, frames, out;
   int max_frames = 60;
+  double offset_prior_mm = 50.0;
   bool force = false, quiet = false;
 };
 
@@ -109,6 +110,10 @@ void AddSubjectCommand(CLI::App& app) {
                                    "starting offsets (with --c3d)");
   cmd->add_option("--max-frames", a->max_frames, "at most this many frames, evenly spaced, in the solve (1..10000)")
       ->capture_default_str();
+  cmd->add_option("--offset-prior-mm", a->offset_prior_mm,
+                  "sd of each marker's offset about the marker set's (or the VSK's) value, mm, in (0, 1000]: "
+                  "smaller keeps the joint centres where the marker set puts them")
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "subject folder to write (subject.json, subject.bvh)")->required();
   cmd->add_flag("--quiet", a->quiet, "print nothing but warnings and errors");
   AddForceFlag(cmd, &a->force);
@@ -118,6 +123,7 @@ void AddSubjectCommand(CLI::App& app) {
     if (a->c3d.empty() && !a->frames.empty()) throw UsageError("--frames needs --c3d");
     SubjectCalibrationOptions options;
     options.max_frames = a->max_frames;
+    options.offset_prior_m = a->offset_prior_mm / 1000.0;
     std::string error;
     if (!options.IsValid(&error)) throw UsageError(error);
     std::vector<std::string> inputs;

@@ -242,6 +242,25 @@ std::vector<std::string> RowLabelNames(const std::vector<std::pair<int, int>>& s
   return out;
 }
 
+// joints.csv: the model's joint centres (l_hip, l_knee, ...: the origins of
+// its 14 joints) of every pose, in the take's world (yup: the model's frame
+// from it). The format of truth.csv, so that `swarmcap eval` compares them
+// with a recording's own joint centres (the take's joint_centres.csv).
+void WriteJointCentresCsv(const std::string& path, const BodyModel& model, const PoseTrack& poses,
+                          const Eigen::Matrix3d& yup) {
+  NamedMarkerTrack joints;
+  for (int k = 0; k < kNumModelJoints; ++k) joints.names.emplace_back(ModelJointName(k));
+  BodyData data(model);
+  for (int i = 0; i < poses.size(); ++i) {
+    ForwardKinematics(model, poses.q[static_cast<size_t>(i)], &data);
+    Eigen::Matrix3Xd x(3, kNumModelJoints);
+    for (int k = 0; k < kNumModelJoints; ++k) x.col(k) = yup.transpose() * data.joint_origin[static_cast<size_t>(k)];
+    joints.frames.push_back(poses.frames[static_cast<size_t>(i)]);
+    joints.positions.push_back(std::move(x));
+  }
+  WriteNamedMarkerCsv(path, joints);
+}
+
 }  // namespace
 
 FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_arg, const std::string& out_dir,
@@ -299,10 +318,12 @@ FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& sub
   summary["median_ms"] = report.median_ms;
   summary["eval"] = EvalResultToJson(report.eval);
   summary["labels"] = {{"file", "labels.csv"}, {"match_px", match_px}};
+  summary["joints"] = {{"file", "joints.csv"}, {"units", "metres"}};
   if (report.label_floor) summary["label_floor"] = LabelEvalToJson(*report.label_floor);
   std::vector<long> evals(fit.iterations.begin(), fit.iterations.end());
   WriteEstimateFiles(out, fit.poses, fit.markers, fit.rms_mm, evals, fit.ms, summary);
   WriteRowLabelsCsv(out.Path("labels.csv"), slots, labels, model.marker_names());
+  WriteJointCentresCsv(out.Path("joints.csv"), model, fit.poses, yup);
   out.Commit();
   return report;
 }
@@ -405,6 +426,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   }
   for (Eigen::Matrix3Xd& x : report.result.markers.positions) x = yup.transpose() * x;  // the take's world
   report.summary["c3d"] = {{"file", "markers.c3d"}, {"units", "mm"}};
+  report.summary["joints"] = {{"file", "joints.csv"}, {"units", "metres"}};
   WriteTrackFiles(out, report.result, report.motion, report.summary);
   const std::vector<std::pair<int, int>> slots =
       points ? PointRowSlots(take_dir + "/points.csv", take.info.num_frames)
@@ -416,6 +438,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   const MarkerTable table =
       MarkerTableFromTrack(report.result.markers, take.info.fps, out.Path("markers.csv"));
   WriteC3d(C3dFromMarkerTable(table, "mm"), out.Path("markers.c3d"));
+  WriteJointCentresCsv(out.Path("joints.csv"), model, report.result.poses, yup);
   out.Commit();
   return report;
 }

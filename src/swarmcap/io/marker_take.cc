@@ -80,6 +80,20 @@ std::vector<std::string> TakeMarkerLabels(const TakeInfo& info, const std::strin
   return names;
 }
 
+std::vector<std::string> MarkerCsvNames(const std::string& path) {
+  std::vector<std::string> names;
+  std::set<std::string, std::less<>> seen;
+  ForEachCsvRow(path, {"frame", "marker", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
+    const std::string_view name = Trim(f[1]);
+    if (name.empty()) throw InputError(path, line, "marker", "empty marker name");
+    if (seen.find(name) == seen.end()) {
+      seen.emplace(name);
+      names.emplace_back(name);
+    }
+  });
+  return names;
+}
+
 NamedMarkerTrack ReadNamedMarkerCsv(const std::string& path, const std::vector<std::string>& names,
                                     int num_frames) {
   NamedMarkerTrack track;
@@ -261,6 +275,7 @@ void WriteMarkerTakeFiles(const MarkerTake& take, const OutputFolder& out) {
   WriteNamedMarkerCsv(out.Path("truth.csv"), take.truth);
   WritePointsCsv(out.Path("points.csv"), take.points);
   WritePointLabelsCsv(out.Path("point_labels.csv"), take.points);
+  if (!take.joint_centres.names.empty()) WriteNamedMarkerCsv(out.Path("joint_centres.csv"), take.joint_centres);
 }
 
 MarkerTake ReadMarkerTake(const std::string& dir) {

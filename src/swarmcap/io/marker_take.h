@@ -15,6 +15,10 @@
 //                         labelled or not, shuffled
 //   point_labels.csv      row,marker: the label of every points.csv row
 //                         (empty: unlabelled); evaluation only
+//   joint_centres.csv     frame,marker,x,y,z: the recording's own joint
+//                         centres (a Plug-in Gait model's), under the model's
+//                         joint names; only when the file has them;
+//                         evaluation only
 // No subject.bvh: there is no skeleton; ReadTake refuses the take (a
 // 19-marker tracker cannot use it), ReadMarkerTake reads it.
 #pragma once
@@ -57,6 +61,11 @@ struct MarkerTake {
   DetectionLabels detection_labels;  // names = truth.names (written; ReadMarkerTake leaves it empty)
   NamedMarkerTrack truth;
   PointFrames points;  // labels written; ReadMarkerTake leaves them empty
+  // The joint centres the recording's own model computed (Plug-in Gait's
+  // segment points), named by model joint (l_hip, l_knee, ...), in the
+  // world frame like truth; empty names: the file has none. Written as
+  // joint_centres.csv; ReadMarkerTake leaves it empty (evaluation only).
+  NamedMarkerTrack joint_centres;
 };
 
 // Whether take.json declares recorded markers ("markers": {"model": "recorded"}).
@@ -70,6 +79,9 @@ std::vector<std::string> TakeMarkerLabels(const TakeInfo& info, const std::strin
 NamedMarkerTrack ReadNamedMarkerCsv(const std::string& path, const std::vector<std::string>& names,
                                     int num_frames = -1);
 void WriteNamedMarkerCsv(const std::string& path, const NamedMarkerTrack& track);
+// The marker names a frame,marker,x,y,z file holds, in the order they first
+// appear (InputError for a bad header or an empty name).
+std::vector<std::string> MarkerCsvNames(const std::string& path);
 
 // points.csv: frame ids in [0, num_frames); rows in any order, each
 // frame's points kept in file order.

@@ -36,6 +36,36 @@ nlohmann::json MatrixJson(const Eigen::Matrix3d& m) {
 }
 nlohmann::json VecJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// The joint centres a Plug-in Gait model writes as segment points
+// (docs.vicon.com "Plug-in Gait bones"): the femur's proximal point is
+// the hip joint centre and its origin the knee's; the tibia's origin the
+// ankle's; the humerus' proximal point the shoulder's and its origin the
+// elbow's; the radius' origin the wrist's.
+struct PigJointPoint {
+  const char* point;
+  int joint;
+};
+constexpr PigJointPoint kPigJointPoints[] = {
+    {"LFEP", kLHipJoint},      {"LFEO", kLKneeJoint},  {"LTIO", kLAnkleJoint}, {"RFEP", kRHipJoint},
+    {"RFEO", kRKneeJoint},     {"RTIO", kRAnkleJoint}, {"LHUP", kLShoulderJoint}, {"LHUO", kLElbowJoint},
+    {"LRAO", kLWristJoint},    {"RHUP", kRShoulderJoint}, {"RHUO", kRElbowJoint}, {"RRAO", kRWristJoint},
+};
+
+// Which points of the file are Plug-in Gait joint centres: (point, model
+// joint) in kPigJointPoints' order, the first point of each name.
+std::vector<std::pair<int, int>> PigJointCentrePoints(const C3dData& data, const std::vector<C3dPointKind>& kinds) {
+  std::vector<std::pair<int, int>> out;
+  for (const PigJointPoint& j : kPigJointPoints) {
+    for (int p = 0; p < data.num_points; ++p) {
+      if (kinds[p] == C3dPointKind::kSegmentAxis && StripSubjectPrefix(data.labels[p]) == j.point) {
+        out.emplace_back(p, j.joint);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const size_t mid = v.size() / 2;
@@ -298,6 +328,26 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   std::vector<Eigen::Matrix3Xd> world(n);
   for (int f = 0; f < n; ++f) world[f] = (R * lab[f]).colwise() + t;
 
+  // The recording's own joint centres (evaluation only), placed like the markers.
+  NamedMarkerTrack joint_centres;
+  const std::vector<std::pair<int, int>> pig = PigJointCentrePoints(data, kinds);
+  nlohmann::json pig_points = nlohmann::json::object();
+  if (!pig.empty()) {
+    std::vector<int> ids;
+    for (const auto& [p, joint] : pig) {
+      ids.push_back(p);
+      joint_centres.names.emplace_back(ModelJointName(joint));
+      pig_points[joint_centres.names.back()] = data.labels[p];
+    }
+    const ResampledPoints jc = ResampleC3dPoints(data, ids, fps);
+    for (int f = 0; f < n; ++f) {
+      Eigen::Matrix3Xd x(3, static_cast<Eigen::Index>(ids.size()));
+      for (size_t i = 0; i < ids.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = R * (mpu * jc.points[i].col(begin + f)) + t;
+      joint_centres.frames.push_back(f);
+      joint_centres.positions.push_back(std::move(x));
+    }
+  }
+
   // Truth and the pear16 fit (labelled markers only: a far reflection must not shrink the subject).
   NamedMarkerTrack truth;
   truth.names = names;
@@ -482,6 +532,13 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   mk["unmatched_labels"] = unmatched;
   mk["unlabelled_points"] = static_cast<int>(ghost_points.size());
   mk["gap_pct"] = summary.gap_pct;
+  if (!pig.empty()) {
+    mk["joint_centres"] = {{"file", "joint_centres.csv"},
+                           {"model", "plug-in-gait"},
+                           {"points", pig_points},
+                           {"use", "evaluation only: swarmcap eval --truth joint_centres.csv --estimate "
+                                   "EST/joints.csv"}};
+  }
   take.info.markers = mk;
   nlohmann::json pl;
   pl["mode"] = options.place;
@@ -541,6 +598,7 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
   take.detection_labels = std::move(labels);
   take.truth = std::move(truth);
   take.points = std::move(points);
+  take.joint_centres = std::move(joint_centres);
 
   summary.frames = n;
   summary.views = num_views;

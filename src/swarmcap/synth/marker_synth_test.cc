@@ -225,6 +225,65 @@ TEST(MarkerSynthTest, PlacementMatchesUpAxesAndPutsTheCentreAtTheVolumeCentre) {
   fs::remove_all(dir);
 }
 
+// A recording with a Plug-in Gait femur's four segment points (LFEO = knee
+// joint centre, LFEP = hip joint centre): the take gets the left hip and
+// knee centres, placed like the markers, under the model's joint names.
+TEST(MarkerSynthTest, PlugInGaitJointCentresArePlacedLikeTheMarkersForEvaluation) {
+  C3dData c = SmallRecording(2);
+  const std::vector<std::string> extra = {"Kim:LFEO", "Kim:LFEA", "Kim:LFEL", "Kim:LFEP"};
+  C3dData d = c;
+  d.labels.insert(d.labels.end(), extra.begin(), extra.end());
+  d.num_points = static_cast<int>(d.labels.size());
+  d.descriptions.assign(d.num_points, "");
+  d.AllocateSamples();
+  for (int f = 0; f < c.num_frames; ++f) {
+    for (int p = 0; p < d.num_points; ++p) {
+      const size_t s = d.Index(f, p);
+      if (p < c.num_points) {
+        const size_t sc = c.Index(f, p);
+        for (int k = 0; k < 3; ++k) d.xyz[3 * s + k] = c.xyz[3 * sc + k];
+        d.residual[s] = c.residual[sc];
+        d.camera_mask[s] = c.camera_mask[sc];
+        continue;
+      }
+      // Segment points 100 mm apart along x, 10 mm further each frame.
+      for (int k = 0; k < 3; ++k) d.xyz[3 * s + k] = static_cast<float>(k == 0 ? 2000 + 100 * (p - c.num_points) + 10 * f : 700);
+      d.residual[s] = 0.0f;
+    }
+  }
+  d.SetMissing(4, c.num_points + 3);  // LFEP missing at frame 4: absent from the joint centres
+  MarkerSynthOptions o;
+  o.c3d_path = "small.c3d";
+  o.place = "none";
+  const MarkerTake t = SynthesizeFromMarkers(ViaFile(d, "pig"), o);
+  // Segment points are no recorded markers.
+  EXPECT_EQ(t.truth.names.size(), 7u);
+  ASSERT_EQ(t.joint_centres.names, (std::vector<std::string>{"l_hip", "l_knee"}));
+  ASSERT_EQ(t.joint_centres.size(), t.info.num_frames);
+  for (int f = 0; f < t.info.num_frames; ++f) {
+    const Eigen::Matrix3Xd& x = t.joint_centres.positions[f];
+    EXPECT_NEAR(x(0, 1), 2.0 + 0.01 * f, 1e-6) << "LFEO, frame " << f;  // knee
+    EXPECT_NEAR(x(2, 1), 0.7, 1e-6);
+    if (f == 4) {
+      EXPECT_FALSE(x.col(0).allFinite());
+    } else {
+      EXPECT_NEAR(x(0, 0), 2.3 + 0.01 * f, 1e-6) << "LFEP, frame " << f;  // hip
+    }
+  }
+  EXPECT_EQ(t.info.markers["joint_centres"]["points"]["l_knee"], "Kim:LFEO");
+  // Auto placement moves them with the markers.
+  o.place = "auto";
+  const MarkerTake placed = SynthesizeFromMarkers(ViaFile(d, "pig2"), o);
+  const int knee = Label(placed, "LKNE");
+  const Eigen::Vector3d shift_raw = t.joint_centres.positions[0].col(1) - t.truth.positions[0].col(knee);
+  const Eigen::Vector3d shift = placed.joint_centres.positions[0].col(1) - placed.truth.positions[0].col(knee);
+  EXPECT_NEAR(shift.norm(), shift_raw.norm(), 1e-6);
+  // A recording without them: none, and no file.
+  const MarkerTake plain = SynthesizeFromMarkers(SmallRecording(2), o);
+  EXPECT_TRUE(plain.joint_centres.names.empty());
+  EXPECT_FALSE(plain.info.markers.contains("joint_centres"));
+}
+
 TEST(MarkerSynthTest, DeterministicWithTheSeedAndNoiseOnTop) {
   MarkerSynthOptions o;
   o.c3d_path = "small.c3d";
@@ -385,7 +444,20 @@ TEST(MarkerSynthTest, SharedRecordingsProjectAndCountUp) {
       EXPECT_LE(s.marker_detections, truth_samples * 4);
       EXPECT_EQ(s.marker_detections + s.ghost_detections + s.outside_image, (present)*4);
       EXPECT_TRUE(s.views_not_seeing.empty());
-      if (std::string(file) == "pycgm_walk_movement_trial.c3d") EXPECT_EQ(s.unlabelled_points, 42);
+      if (std::string(file) == "pycgm_walk_movement_trial.c3d") {
+        EXPECT_EQ(s.unlabelled_points, 42);
+        // Vicon's Plug-in Gait joint centres: hips, knees, ankles, shoulders, elbows, wrists.
+        EXPECT_EQ(t.joint_centres.names.size(), 12u);
+        ASSERT_EQ(t.joint_centres.size(), 240);
+        const int knee = Label(t, "LKNE");
+        const Eigen::Vector3d kjc = t.joint_centres.positions[0].col(1);
+        EXPECT_EQ(t.joint_centres.names[1], "l_knee");
+        // The knee joint centre lies inside the knee, a few cm from its lateral marker.
+        EXPECT_LT((kjc - t.truth.positions[0].col(knee)).norm(), 0.12);
+        EXPECT_GT((kjc - t.truth.positions[0].col(knee)).norm(), 0.02);
+      } else {
+        EXPECT_TRUE(t.joint_centres.names.empty()) << file;
+      }
     }
   }
 }
