@@ -86,6 +86,12 @@ std::vector<std::string> MarkerCsvNames(const std::string& path) {
   ForEachCsvRow(path, {"frame", "marker", "x", "y", "z"}, [&](int line, const std::vector<std::string_view>& f) {
     const std::string_view name = Trim(f[1]);
     if (name.empty()) throw InputError(path, line, "marker", "empty marker name");
+    for (const char c : name) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x20 || u == 0x7f) {
+        throw InputError(path, line, "marker", "marker name " + QuoteInput(name) + " holds a control character");
+      }
+    }
     if (seen.find(name) == seen.end()) {
       seen.emplace(name);
       names.emplace_back(name);

@@ -80,7 +80,8 @@ NamedMarkerTrack ReadNamedMarkerCsv(const std::string& path, const std::vector<s
                                     int num_frames = -1);
 void WriteNamedMarkerCsv(const std::string& path, const NamedMarkerTrack& track);
 // The marker names a frame,marker,x,y,z file holds, in the order they first
-// appear (InputError for a bad header or an empty name).
+// appear (InputError for a bad header, an empty name or one with a control
+// character).
 std::vector<std::string> MarkerCsvNames(const std::string& path);
 
 // points.csv: frame ids in [0, num_frames); rows in any order, each
