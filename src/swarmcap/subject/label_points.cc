@@ -331,7 +331,12 @@ void SearchLimbs(SubjectKinematics& kin, const std::vector<int>& joint_of_marker
 // joint; the survivors are refined by ICP and the cheapest full cost wins.
 void SearchLimbsRigid(SubjectKinematics& kin, const std::vector<int>& joint_of_marker,
                       const std::vector<Eigen::Vector3d>& pts, StartResult* start) {
-  constexpr double kReach = 0.035, kPairTol = 0.025, kScoreGate = 0.05;
+  // Tolerances of a candidate's distance from the joint (kReach) and of a
+  // pair's separation (kPairTol): under 10 mm of noise per axis two
+  // points' distance varies by about 24 mm (sd), so tighter ones (35 and
+  // 25 mm) missed the legs of the noisy walk (29.3 -> 18.9 mm); clean
+  // takes label the same.
+  constexpr double kReach = 0.05, kPairTol = 0.04, kScoreGate = 0.05;
   constexpr int kBeam = 12;
   const std::vector<double> refine_gates = {0.08, 0.05, 0.03};
   const BodyModel& model = kin.model();
