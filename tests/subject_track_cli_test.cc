@@ -184,6 +184,11 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     if (std::string(init) == "auto") {
       EXPECT_EQ(j["init"]["method"], "subject-labelling");
     }
+    // The labeller's poses were offered on every frame (kept where they cost
+    // clearly less).
+    EXPECT_EQ(j["proposals"]["mode"], "labeller");
+    EXPECT_GT(j["proposals"]["triangulated_points_per_frame"].get<double>(), 30.0);
+    EXPECT_GE(j["proposals"]["frames_won"].get<int>(), 0);
     // labels.csv: every detection row once, in order, labelled like the truth.
     const std::vector<std::string> lines = ReadLines(out + "/labels.csv");
     ASSERT_EQ(lines.size(), truth.size() + 1);
@@ -262,20 +267,33 @@ TEST_F(SubjectTrackCliTest, TracksFromThe3dPoints) {
   const auto s = RunCli("synth --markers " + dir_ + "/trial.c3d --frames 101:131 --seed 3 --detection-rate 0.9 "
                         "--false-positives 20 --perturb-points --out " + noisy);
   ASSERT_EQ(s.code, 0) << s.out;
+  // The labeller (the default, which starts itself: --init auto) and the
+  // swarm (--init truth and auto).
+  const std::vector<std::pair<std::string, std::string>> runs = {
+      {"labeller", "auto"}, {"swarm", "truth"}, {"swarm", "auto"}};
   for (const std::string& take : {dir_ + "/take", noisy}) {
     const bool clean = take == dir_ + "/take";
-    for (const char* init : {"truth", "auto"}) {
-      const std::string out = take + "_points_" + init;
-      const auto r = RunCli("track --take " + take + " --subject " + dir_ + "/subject --input points --init " + init +
+    for (const auto& [solver, init] : runs) {
+      const std::string out = take + "_points_" + solver + "_" + init;
+      const std::string flags = solver == "labeller" ? "" : " --points-solver swarm --init " + init;
+      const auto r = RunCli("track --take " + take + " --subject " + dir_ + "/subject --input points" + flags +
                                 " --quiet --json --out " + out,
                             false);
-      ASSERT_EQ(r.code, 0) << take << " " << init << ": " << r.out;
+      ASSERT_EQ(r.code, 0) << take << " " << solver << " " << init << ": " << r.out;
       const nlohmann::json j = nlohmann::json::parse(r.out);
       EXPECT_EQ(j["input"], "points");
+      EXPECT_EQ(j["points_solver"]["name"], solver);
       EXPECT_EQ(j["likelihood_points"]["kernel_scale_m"].get<double>(), 0.01);
-      EXPECT_LT(j["eval"]["mean_mm"].get<double>(), clean ? 6.0 : 12.0) << take << " " << init;
-      EXPECT_GT(j["eval"]["mmta_pct"].get<double>(), 99.0) << take << " " << init;
-      if (std::string(init) == "auto") {
+      EXPECT_LT(j["eval"]["mean_mm"].get<double>(), clean ? 6.0 : 12.0) << take << " " << solver << " " << init;
+      // (The swarm on ghosts and missing points loses a hand now and then:
+      // docs/FORMATS.md, known limit.)
+      EXPECT_GT(j["eval"]["mmta_pct"].get<double>(), clean || solver == "labeller" ? 99.0 : 95.0)
+          << take << " " << solver << " " << init;
+      if (solver == "labeller") {
+        EXPECT_EQ(j["algorithm"], "point-labeller");
+        EXPECT_EQ(j["init"]["method"], "point-labeller-start");
+        EXPECT_GE(j["points_solver"]["starts"].get<int>(), 1);
+      } else if (init == "auto") {
         EXPECT_EQ(j["init"]["method"], "subject-labelling");
         EXPECT_GT(j["init"]["subject_labelling"]["points"].get<int>(), 30);
       }
@@ -288,7 +306,7 @@ TEST_F(SubjectTrackCliTest, TracksFromThe3dPoints) {
       for (size_t i = 1; i < lines.size(); ++i) ASSERT_EQ(lines[i].substr(0, lines[i].find(',')), std::to_string(i - 1));
       EXPECT_EQ(j["labels"]["points"].get<long>(), DataRows(take + "/points.csv"));
       const double f1 = EvalF1(take, out + "/labels.csv", "points");
-      EXPECT_GT(f1, clean ? 0.995 : 0.97) << take << " " << init;
+      EXPECT_GT(f1, clean ? 0.995 : 0.97) << take << " " << solver << " " << init;
       // The same by this test's own count against point_labels.csv.
       EXPECT_NEAR(F1(ReadRowLabels(out + "/labels.csv"), ReadRowLabels(take + "/point_labels.csv")), f1, 1e-9);
       EXPECT_TRUE(NamesMarker(ReadLines(out + "/markers.csv"), "LFHD"));
@@ -351,7 +369,30 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   r = RunCli("track --take " + dir_ + "/nopoints --subject " + subject + " --input points --out " + dir_ + "/e12");
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("points.csv"), std::string::npos) << r.out;
-  for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12"}) EXPECT_FALSE(fs::exists(dir_ + e)) << e;
+  // The labeller starts itself: --init truth needs the swarm; --points-solver
+  // only with --input points, and only labeller or swarm.
+  r = RunCli("track --take " + take + " --subject " + subject + " --input points --init truth --out " + dir_ + "/e13");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--points-solver swarm"), std::string::npos) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --points-solver swarm --out " + dir_ + "/e14");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --input points --points-solver icp --out " + dir_ +
+             "/e15");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --input points --proposals none --out " + dir_ +
+             "/e16");
+  EXPECT_EQ(r.code, 2) << r.out;
+  r = RunCli("track --take " + take + " --subject " + subject + " --proposals some --out " + dir_ + "/e17");
+  EXPECT_EQ(r.code, 2) << r.out;
+  // Without proposals: the tracker alone, and summary.json says so.
+  r = RunCli("track --take " + take + " --subject " + subject + " --proposals none --quiet --json --out " + dir_ +
+                 "/plain_tracker",
+             false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "none");
+  for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12", "/e13", "/e14", "/e15", "/e16", "/e17"}) {
+    EXPECT_FALSE(fs::exists(dir_ + e)) << e;
+  }
 }
 
 }  // namespace

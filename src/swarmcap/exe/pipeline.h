@@ -88,13 +88,22 @@ FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& sub
 // and writes the track folder plus labels.csv (`row,marker` for every data
 // row of detections.csv: the marker it was matched to under the tracked
 // pose, empty for a ghost or an unused detection; label_passes: the
-// refinement passes of track/detection_labels.h) and markers.c3d (the
-// tracked markers as a labelled C3D, millimetres, the take's world).
+// refinement passes of track/detection_labels.h), markers.c3d (the
+// tracked markers as a labelled C3D, millimetres, the take's world) and
+// joints.csv. With options.input points: the take's 3-D points, by the
+// labeller (points_solver "labeller": subject/label_points.h labels the
+// points over time, each frame's pose is its fit to them) or by the
+// tracker's swarm on the 3-D nearest-point likelihood ("swarm").
 inline constexpr int kDefaultLabelPasses = 3;
+struct SubjectTrackSettings {
+  int label_passes = kDefaultLabelPasses;  // 2-D: 0..10
+  std::string points_solver = "labeller";  // 3-D points: labeller | swarm
+  std::string proposals = "labeller";      // 2-D: labeller (the labeller's poses proposed to the tracker) | none
+};
 TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_dir,
                                  const std::string& out_dir, const TrackerOptions& options, bool quiet,
                                  const SmootherOptions& smoother = {}, const OutputRule& rule = OutputRule{"track"},
-                                 const FrameRange& frames = {}, int label_passes = kDefaultLabelPasses);
+                                 const FrameRange& frames = {}, const SubjectTrackSettings& settings = {});
 
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);

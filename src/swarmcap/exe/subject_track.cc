@@ -13,6 +13,7 @@
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/body/up_axis.h"
+#include "swarmcap/optim/marker_fit.h"
 #include "swarmcap/exe/pipeline.h"
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/io/marker_export.h"
@@ -261,6 +262,102 @@ void WriteJointCentresCsv(const std::string& path, const BodyModel& model, const
   WriteNamedMarkerCsv(path, joints);
 }
 
+// The triangulated points (TriangulateDetections) of the frames of
+// `range`, numbered from range.begin = 0; *per_frame: their mean count.
+std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const TriangulationOptions& options,
+                                              const FrameRange& range, double* per_frame) {
+  std::vector<Eigen::Matrix3Xd> out;
+  long total = 0;
+  for (int f = range.begin; f < range.end; ++f) {
+    const std::vector<TriangulatedPoint> tp = TriangulateDetections(take.rig, take.detections, f, options);
+    Eigen::Matrix3Xd x(3, static_cast<Eigen::Index>(tp.size()));
+    for (size_t k = 0; k < tp.size(); ++k) x.col(static_cast<Eigen::Index>(k)) = tp[k].position;
+    total += static_cast<long>(tp.size());
+    out.push_back(std::move(x));
+  }
+  *per_frame = out.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(out.size());
+  return out;
+}
+
+// The labeller's poses polished by the marker fit (optim/marker_fit.h),
+// held to them by this many metres per radian for each mm of the
+// labeller's noise estimate (per axis), at least kPolishPriorMin: on clean
+// points the polish is the fit of the labelled markers (the subject's
+// floor when the labels are right: squat 15.74 -> 14.23 mm), on noisy ones
+// it stays near the labeller's pose, which its prediction holds (10 mm:
+// 18.43 -> 18.27 mm; a weak hold gives 19.04).
+constexpr double kPolishPriorPerNoiseMm = 0.005;
+constexpr double kPolishPriorMin = 1e-3;
+
+// --input points by the labeller (SubjectTrackSettings::points_solver
+// "labeller"): swarmcap label's labeller (subject/label_points.h) labels
+// the points of every frame from the markers' own trajectories and the
+// model (one-to-one), and each frame's pose is its fit to the labelled
+// points, polished as above. Every frame gets the tracker's cost and quality record on the
+// same points, so frames.csv and summary.json read as the swarm's; a
+// frame after a lost one is "recovered". *labelling: the labels and the
+// labeller's figures.
+TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, const BodyModel& model,
+                                   const TrackerOptions& options, const TrackProgress& progress,
+                                   PointLabelling* labelling) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::vector<Eigen::Vector3d>> points(take.points.size());
+  for (size_t f = 0; f < take.points.size(); ++f) {
+    for (Eigen::Index k = 0; k < take.points[f].cols(); ++k) points[f].push_back(take.points[f].col(k));
+  }
+  *labelling = LabelPoints(subject, points);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const int n = static_cast<int>(take.points.size());
+  SWARMCAP_CHECK(static_cast<int>(labelling->poses.size()) == n);
+  TrackResult r;
+  r.fps = take.info.fps;
+  r.noise_options = options;
+  r.markers.names = model.marker_names();
+  Tracker tracker(model, take.rig, take.info.fps, options);
+  BodyData data(model);
+  MarkerFitOptions polish;
+  polish.prior_weight = std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling->noise_mm);
+  bool lost = false;
+  for (int f = 0; f < n; ++f) {
+    if (options.input == TrackInput::kPoints) {
+      tracker.SetFrame(take.points[static_cast<size_t>(f)], f);
+    } else {
+      tracker.SetFrame(take.detections, f);
+    }
+    FrameEstimate est;
+    est.frame = f;
+    est.q = labelling->poses[static_cast<size_t>(f)];
+    // The polish: the marker fit of `fit --subject` to the frame's labelled
+    // points, held to the labeller's pose.
+    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
+    const std::vector<int>& l = labelling->labels[static_cast<size_t>(f)];
+    for (size_t k = 0; k < l.size(); ++k) {
+      if (l[k] >= 0) target.col(l[k]) = take.points[static_cast<size_t>(f)].col(static_cast<Eigen::Index>(k));
+    }
+    FitPoseToMarkers(model, target, polish, &est.q, &data);
+    est.fitness = tracker.Cost(est.q);
+    est.evaluations = 1;
+    // The labeller's time: its start (search) on the first frame, the rest spread evenly.
+    const double start_ms = std::min(ms, 1000.0 * labelling->start_seconds);
+    est.ms = (ms - start_ms) / n + (f == 0 ? start_ms : 0.0);
+    ForwardKinematics(model, est.q, &data);
+    est.quality = AssessFrame(model, tracker.observations(), data.markers, options.quality);
+    if (est.quality.lost) {
+      est.status = "lost";
+    } else {
+      est.status = lost ? "recovered" : (est.quality.unsupported.empty() ? "tracked" : "uncertain");
+    }
+    lost = est.quality.lost;
+    r.poses.frames.push_back(f);
+    r.poses.q.push_back(est.q);
+    r.markers.frames.push_back(f);
+    r.markers.positions.push_back(data.markers);
+    r.frames.push_back(std::move(est));
+    if (progress) progress(f + 1, n);
+  }
+  return r;
+}
+
 }  // namespace
 
 FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& subject_arg, const std::string& out_dir,
@@ -331,10 +428,17 @@ FitReport FitSubjectToFolder(const std::string& take_dir, const std::string& sub
 TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_arg,
                                  const std::string& out_dir, const TrackerOptions& options_in, bool quiet,
                                  const SmootherOptions& smoother, const OutputRule& rule, const FrameRange& frames,
-                                 int label_passes) {
+                                 const SubjectTrackSettings& settings) {
   std::string error;
+  const int label_passes = settings.label_passes;
   if (label_passes < 0 || label_passes > 10) {
     throw UsageError(fmt::format("--label-passes must be in 0..10, got {}", label_passes));
+  }
+  if (settings.points_solver != "labeller" && settings.points_solver != "swarm") {
+    throw UsageError("--points-solver must be labeller or swarm, got " + QuoteInput(settings.points_solver));
+  }
+  if (settings.proposals != "labeller" && settings.proposals != "none") {
+    throw UsageError("--proposals must be labeller or none, got " + QuoteInput(settings.proposals));
   }
   if (!options_in.IsValid(&error)) throw UsageError(error);
   if (!smoother.IsValid(&error)) throw UsageError(error);
@@ -342,6 +446,11 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     throw UsageError("track --subject: --init must be truth or auto");
   }
   const bool points = options_in.input == TrackInput::kPoints;
+  const bool labeller = points && settings.points_solver == "labeller";
+  if (labeller && options_in.init == "truth") {
+    throw UsageError("--input points: the labeller starts from the points themselves; --init truth needs "
+                     "--points-solver swarm");
+  }
   OutputRule r = rule;
   r.inputs.push_back(take_dir);
   r.inputs.push_back(subject_arg);
@@ -369,7 +478,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
                        fmt::format("--init truth needs the truth of frame {}; this truth.csv has none (use --init auto)",
                                    range.begin));
     }
-  } else {
+  } else if (!labeller) {
     init = InitializeFromSubjectLabels(in, model, take, range.begin, options);
     if (init.ok) {
       options.init = "pose";
@@ -384,8 +493,61 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   // The smoother reprojects into the detections: not for 3-D points.
   SmootherOptions smooth = smoother;
   if (points) smooth.mode = SmoothMode::kOff;
-  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smooth, range, &model);
-  if (options_in.init == "auto") {
+  PointLabelling labelling;
+  FrameSolver solver;
+  // 2-D detections with proposals: every frame's detections triangulated
+  // (at the init's threshold scale), the points labelled over time by the
+  // labeller, and its pose proposed to the tracker on each frame.
+  const bool propose = !points && settings.proposals == "labeller";
+  std::vector<Eigen::Matrix3Xd> triangulated;
+  double triangulated_per_frame = 0.0;
+  if (propose) {
+    TriangulationOptions to = options.auto_init.triangulation;
+    const double scale = init.ok ? init.threshold_scale : 1.0;
+    to.epipolar_threshold_px *= scale;
+    to.reprojection_threshold_px *= scale;
+    triangulated = TriangulateTake(take, to, range, &triangulated_per_frame);
+    solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
+      Take with_points = t;
+      with_points.points = triangulated;
+      TrackResult labelled = TrackPointsByLabelling(in.subject, with_points, m, o, {}, &labelling);
+      return TrackTake(t, m, o, p, nullptr, &labelled.poses.q);
+    };
+  }
+  if (labeller) {
+    solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
+      return TrackPointsByLabelling(in.subject, t, m, o, p, &labelling);
+    };
+  }
+  TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smooth, range, &model, solver);
+  if (labeller) {
+    report.summary["algorithm"] = "point-labeller";
+    report.summary["points_solver"] = {
+        {"name", "labeller"},
+        {"description",
+         "swarmcap label's labeller (subject/label_points.h): the points labelled over time from the markers' "
+         "own trajectories and the model, one-to-one; each frame's pose is its fit to the labelled points"},
+        {"starts", labelling.starts},
+        {"start_s", labelling.start_seconds},
+        {"noise_estimate_mm", labelling.noise_mm},
+        {"polish_prior_m_per_rad", std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling.noise_mm)}};
+    report.summary["init"] = {{"mode", "auto"}, {"method", "point-labeller-start"}, {"starts", labelling.starts}};
+  } else if (points) {
+    report.summary["points_solver"] = {{"name", "swarm"}};
+  } else {
+    nlohmann::json pj = {{"mode", settings.proposals}};
+    if (propose) {
+      long won = 0;
+      for (const FrameEstimate& e : report.result.frames) won += e.proposal_won ? 1 : 0;
+      pj["triangulated_points_per_frame"] = triangulated_per_frame;
+      pj["threshold_scale"] = init.ok ? init.threshold_scale : 1.0;
+      pj["starts"] = labelling.starts;
+      pj["noise_estimate_mm"] = labelling.noise_mm;
+      pj["frames_won"] = won;
+    }
+    report.summary["proposals"] = pj;
+  }
+  if (options_in.init == "auto" && !labeller) {
     nlohmann::json& j = report.summary["init"];
     j["mode"] = "auto";
     j["method"] = init.ok ? "subject-labelling" : "heading-search";
@@ -404,8 +566,19 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     report.summary["likelihood_points"] = {{"gate_m", options.likelihood.point_gate_m},
                                            {"kernel_scale_m", options.likelihood.point_kernel_scale_m}};
     report.summary["quality"]["thresholds"]["match_m"] = options.quality.match_m;
-    // Within the likelihood's gate: a point the tracked marker explains.
-    labels = LabelFramePoints(take.points, report.result.markers, options.likelihood.point_gate_m);
+    if (labeller) {
+      // The labeller's own labels (frames outside --frames: none).
+      labels.resize(take.points.size());
+      for (size_t f = 0; f < take.points.size(); ++f) {
+        const long i = static_cast<long>(f) - range.begin;
+        labels[f] = i >= 0 && i < static_cast<long>(labelling.labels.size())
+                        ? labelling.labels[static_cast<size_t>(i)]
+                        : std::vector<int>(static_cast<size_t>(take.points[f].cols()), -1);
+      }
+    } else {
+      // Within the likelihood's gate: a point the tracked marker explains.
+      labels = LabelFramePoints(take.points, report.result.markers, options.likelihood.point_gate_m);
+    }
   } else {
     label_options.match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
     label_options.refine_passes = label_passes;

@@ -73,6 +73,7 @@ void AddTrackCommand(CLI::App& app) {
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     int label_passes = kDefaultLabelPasses;
+    std::string points_solver = "labeller", proposals = "labeller";
     bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
     bool strict = false, no_reinit = false, limb_hypotheses = false, no_limb_hypotheses = false;
@@ -218,6 +219,20 @@ void AddTrackCommand(CLI::App& app) {
                       "--point-kernel-mm; labels.csv then numbers points.csv's rows)")
           ->check(CLI::IsMember({"detections", "points"}))
           ->capture_default_str();
+  CLI::Option* points_solver_option =
+      cmd->add_option("--points-solver", a->points_solver,
+                      "--input points: labeller (the points labelled over time from each marker's trajectory and the "
+                      "model, one-to-one, as swarmcap label; each frame's pose fitted to them) or swarm (the "
+                      "tracker's search on the 3-D nearest-point likelihood; needed for --init truth)")
+          ->check(CLI::IsMember({"labeller", "swarm"}))
+          ->capture_default_str();
+  CLI::Option* proposals_option =
+      cmd->add_option("--proposals", a->proposals,
+                      "with --subject on 2-D detections: labeller (every frame's detections triangulated, the points "
+                      "labelled over time as swarmcap label does, and that pose offered to the tracker on each "
+                      "frame, kept when it costs less) or none (the tracker alone)")
+          ->check(CLI::IsMember({"labeller", "none"}))
+          ->capture_default_str();
   auto point_gate_mm = std::make_shared<double>(1000.0 * o.likelihood.point_gate_m);
   auto point_kernel_mm = std::make_shared<double>(1000.0 * o.likelihood.point_kernel_scale_m);
   auto match_mm = std::make_shared<double>(1000.0 * o.quality.match_m);
@@ -243,7 +258,7 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress (a bar on a terminal, otherwise a line every 5 s with the time left)");
   AddForceFlag(cmd, &a->force);
-  cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option, input_option,
+  cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option, input_option, points_solver_option, proposals_option,
                  point_gate_option, point_kernel_option, match_mm_option, point_gate_mm, point_kernel_mm, match_mm] {
     TrackerOptions& opt = a->options;
     const bool points = a->input == "points";
@@ -251,8 +266,8 @@ void AddTrackCommand(CLI::App& app) {
       throw UsageError("--input points tracks a calibrated subject's markers: it needs --subject");
     }
     if (!points && (point_gate_option->count() > 0 || point_kernel_option->count() > 0 ||
-                    match_mm_option->count() > 0)) {
-      throw UsageError("--point-gate-mm, --point-kernel-mm and --match-mm go with --input points");
+                    match_mm_option->count() > 0 || points_solver_option->count() > 0)) {
+      throw UsageError("--point-gate-mm, --point-kernel-mm, --match-mm and --points-solver go with --input points");
     }
     if (points && opt.likelihood.type == "epipolar") {
       throw UsageError("--input points: the epipolar likelihood scores 2-D detections (leave --likelihood out)");
@@ -295,11 +310,18 @@ void AddTrackCommand(CLI::App& app) {
     ParseFrameRange(a->frames, &frames.begin, &frames.end);
     const bool with_subject = subject_option->count() > 0;
     if (with_subject && mapping_option->count() > 0) throw UsageError("track --subject: --mapping is for takes of the 19 markers");
+    if ((!with_subject || points) && proposals_option->count() > 0) {
+      throw UsageError("track: --proposals goes with --subject on 2-D detections (not --input points)");
+    }
     if ((!with_subject || points) && label_passes_option->count() > 0) {
       throw UsageError("track: --label-passes goes with --subject on 2-D detections (not --input points)");
     }
+    SubjectTrackSettings settings;
+    settings.label_passes = a->label_passes;
+    settings.points_solver = a->points_solver;
+    settings.proposals = a->proposals;
     const TrackReport r = with_subject ? TrackSubjectToFolder(a->take, a->subject, a->out, opt, a->quiet, smooth,
-                                                              OutputRule{"track", a->force, {}}, frames, a->label_passes)
+                                                              OutputRule{"track", a->force, {}}, frames, settings)
                                        : TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth,
                                                        OutputRule{"track", a->force, {}}, frames);
     WarnAboutQuality(r);

@@ -465,7 +465,7 @@ TrackReport TrackStreamingToFolder(const TakeHeader& header, const std::string& 
 TrackReport TrackLoadedTake(const Take& whole_take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path, const TrackProgress& progress,
                             const SmootherOptions& smoother, const FrameRange& frames,
-                            const BodyModel* given_model) {
+                            const BodyModel* given_model, const FrameSolver& solver) {
   // --frames A:B: the tracker sees a take of frames A..B-1 numbered from 0;
   // the take's own numbers are put back on everything it returns.
   const FrameRange range = ResolveFrameRange(frames, whole_take.info.num_frames);
@@ -478,7 +478,7 @@ TrackReport TrackLoadedTake(const Take& whole_take, const std::string& take_dir,
   const BodyModel& model = given_model ? *given_model : *built;
   TrackReport report;
   report.warnings = take.warnings;
-  report.result = TrackTake(take, model, options, progress);
+  report.result = solver ? solver(take, model, options, progress) : TrackTake(take, model, options, progress);
   if (!model.builtin_markers()) report.result.markers.names = model.marker_names();  // markers.csv's names
   SmootherOptions so = smoother;
   if (smoother.mode != SmoothMode::kOff) {

@@ -9,6 +9,7 @@
 //   summary.json  settings, timings, init, and the eval result vs truth
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -95,10 +96,16 @@ SmootherOptions TrackSmootherOptions(const TrackerOptions& options, const std::s
 // `model` (when given) is tracked with instead of the model of
 // take.subject (a calibrated subject's, whose markers take.truth then
 // holds; markers.csv is named by its markers).
+// `solver` (when given) tracks the frames instead of TrackTake, with the
+// same inputs (the take of the range's frames, numbered from 0); what it
+// returns is smoothed, evaluated and summarised like TrackTake's result
+// (`track --subject --input points`' labeller, exe/subject_track.cc).
+using FrameSolver = std::function<TrackResult(const Take& take, const BodyModel& model,
+                                              const TrackerOptions& options, const TrackProgress& progress)>;
 TrackReport TrackLoadedTake(const Take& take, const std::string& take_dir, const TrackerOptions& options,
                             const std::string& mapping_path = "", const TrackProgress& progress = {},
                             const SmootherOptions& smoother = {}, const FrameRange& frames = {},
-                            const BodyModel* model = nullptr);
+                            const BodyModel* model = nullptr, const FrameSolver& solver = {});
 
 // Checks the output folder (by `rule`, verb "track" unless given; the take
 // and the mapping count as inputs), reads the take, builds its body model

@@ -20,6 +20,15 @@
 namespace swarmcap {
 namespace {
 
+// A proposed pose (TrackTake's proposals) replaces the search's only when it
+// costs less than this share of the search's cost: the likelihood cannot
+// tell a pose from its near-equals, and on the clean Plug-in Gait walk the
+// labeller's proposals that cost up to 10 % less were farther from the
+// truth (every cheaper proposal kept: 3.5 -> 6.8 mm); at 0.9 the clean
+// takes keep every frame of the search while the noisy ones are re-anchored
+// where the search lost a limb (docs/RESULTS.md).
+constexpr double kProposalRatio = 0.9;
+
 // Frames whose lowest cost is the recovery's reference.
 constexpr int kRecoveryWindow = 10;
 
@@ -595,9 +604,13 @@ void Tracker::Recover(const Eigen::VectorXd& previous, FrameEstimate* est) {
 }
 
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
-                      const TrackProgress& progress, const TrackStream* stream) {
+                      const TrackProgress& progress, const TrackStream* stream,
+                      const std::vector<Eigen::VectorXd>* proposals) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
+  if (proposals && !proposals->empty() && static_cast<int>(proposals->size()) != take.info.num_frames) {
+    throw UsageError(fmt::format("{} proposed poses for a take of {} frames", proposals->size(), take.info.num_frames));
+  }
   // 3-D points (TrackInput::kPoints): take.points, never streamed.
   const bool points = options.input == TrackInput::kPoints;
   if (points && stream) throw UsageError("a streamed take is tracked from its detections, not from 3-D points");
@@ -749,6 +762,22 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
         }
       }
       if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
+      if (proposals && !proposals->empty() && (*proposals)[static_cast<size_t>(f)].size() == kNumBodyParams) {
+        // The frame's proposed pose, on the frame the search left set.
+        Eigen::VectorXd q = (*proposals)[static_cast<size_t>(f)];
+        model.ClampToLimits(&q);
+        double cost = tracker.Cost(q);
+        ++est.evaluations;
+        if (options.refine) {
+          tracker.Refine(&q, &cost);
+          ++est.evaluations;
+        }
+        if (cost < kProposalRatio * est.fitness) {
+          est.q = std::move(q);
+          est.fitness = cost;
+          est.proposal_won = true;
+        }
+      }
       tracker.ClearMotionPrior();  // not for the re-initialisation's searches
       if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {
         // Re-initialise from the detections rather than search around a wrong pose.

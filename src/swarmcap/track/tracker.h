@@ -330,6 +330,7 @@ struct FrameEstimate {
   int prior_points = 0;            // triangulated points of the point prior
   int limb_hypotheses = 0;         // limbs searched again from their own prediction (limb_hypotheses.h)
   bool limb_hypothesis_won = false;  // that alternative replaced the estimate
+  bool proposal_won = false;         // the frame's proposed pose (TrackTake's proposals) replaced the estimate
 };
 
 // One pass of the six stages.
@@ -550,7 +551,15 @@ struct TrackStream {
 // Throws UsageError for invalid options, InputError for a take it cannot
 // track (views that do not match the rig, no frame, init truth without
 // truth).
+// `proposals` (when given, one pose per frame of the take or an empty
+// vector for none): a pose proposed for each frame from elsewhere (track
+// --subject: the labeller of the frame's triangulated points). After the
+// frame's search the proposal is refined (when the options refine) and
+// kept when it costs less than 0.9 x the search's estimate
+// (FrameEstimate::proposal_won); the next frame's search then starts from
+// it.
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
-                      const TrackProgress& progress = {}, const TrackStream* stream = nullptr);
+                      const TrackProgress& progress = {}, const TrackStream* stream = nullptr,
+                      const std::vector<Eigen::VectorXd>* proposals = nullptr);
 
 }  // namespace swarmcap

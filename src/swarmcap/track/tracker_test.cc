@@ -309,6 +309,40 @@ TEST(Tracker, WithoutRefinementThePapersTrackerStaysWithinTwoCentimetres) {
   }
 }
 
+// Poses proposed from elsewhere (TrackTake's proposals): the truth's fit
+// replaces the paper's search, which cannot reach it, on most frames; a
+// pose far off never does and leaves the tracking bit for bit as it was.
+TEST(Tracker, ProposalsReplaceTheSearchOnlyWhenTheyCostClearlyLess) {
+  const auto fx = MakeFixture("builtin:walk", 0.6);
+  TrackerOptions o;
+  o.refine = false;
+  o.recovery_sweeps = 0;
+  const TrackResult plain = TrackTake(fx->take, *fx->model, o);
+  const int n = plain.poses.size();
+  const OracleFitResult fit = FitTakeToTruth(fx->take, *fx->model);
+  ASSERT_EQ(fit.poses.size(), n);
+  const TrackResult good = TrackTake(fx->take, *fx->model, o, {}, nullptr, &fit.poses.q);
+  int won = 0;
+  for (const FrameEstimate& f : good.frames) {
+    won += f.proposal_won ? 1 : 0;
+    EXPECT_EQ(f.evaluations, 5 * 800 + 300 + 1) << "frame " << f.frame;  // + the proposal's cost
+  }
+  EXPECT_GT(won, n / 2);
+  const double plain_mm = Evaluate(*fx->take.truth, plain.markers).mean_mm;
+  EXPECT_LT(Evaluate(*fx->take.truth, good.markers).mean_mm, 0.5 * plain_mm);
+  std::vector<Eigen::VectorXd> far(static_cast<size_t>(n), fx->model->RestPose());
+  for (Eigen::VectorXd& q : far) q[0] += 3.0;
+  const TrackResult bad = TrackTake(fx->take, *fx->model, o, {}, nullptr, &far);
+  for (int i = 0; i < n; ++i) {
+    EXPECT_FALSE(bad.frames[static_cast<size_t>(i)].proposal_won) << i;
+    EXPECT_TRUE(bad.poses.q[static_cast<size_t>(i)] == plain.poses.q[static_cast<size_t>(i)]) << i;
+  }
+  const std::vector<Eigen::VectorXd> none;  // empty: none proposed
+  EXPECT_TRUE(TrackTake(fx->take, *fx->model, o, {}, nullptr, &none).poses.q.back() == plain.poses.q.back());
+  far.pop_back();
+  EXPECT_THROW(TrackTake(fx->take, *fx->model, o, {}, nullptr, &far), UsageError);
+}
+
 TEST(Tracker, TheResidualErrorIsTheOptimizersNotTheLikelihoods) {
   const auto fx = MakeFixture("builtin:walk", 0.3);
   const OracleFitResult truth = FitTakeToTruth(fx->take, *fx->model);
