@@ -13,12 +13,12 @@
 
 #include "swarmcap/body/kinematics.h"
 #include "swarmcap/body/up_axis.h"
-#include "swarmcap/optim/marker_fit.h"
 #include "swarmcap/exe/pipeline.h"
 #include "swarmcap/io/c3d.h"
 #include "swarmcap/io/marker_export.h"
 #include "swarmcap/io/marker_take.h"
 #include "swarmcap/likelihood/frame_points.h"
+#include "swarmcap/optim/marker_fit.h"
 #include "swarmcap/subject/label_points.h"
 #include "swarmcap/track/detection_labels.h"
 #include "swarmcap/track/oracle_fit.h"
@@ -255,7 +255,9 @@ void WriteJointCentresCsv(const std::string& path, const BodyModel& model, const
   for (int i = 0; i < poses.size(); ++i) {
     ForwardKinematics(model, poses.q[static_cast<size_t>(i)], &data);
     Eigen::Matrix3Xd x(3, kNumModelJoints);
-    for (int k = 0; k < kNumModelJoints; ++k) x.col(k) = yup.transpose() * data.joint_origin[static_cast<size_t>(k)];
+    for (int k = 0; k < kNumModelJoints; ++k) {
+      x.col(k) = yup.transpose() * data.joint_origin[static_cast<size_t>(k)];
+    }
     joints.frames.push_back(poses.frames[static_cast<size_t>(i)]);
     joints.positions.push_back(std::move(x));
   }
@@ -293,10 +295,10 @@ constexpr double kPolishPriorMin = 1e-3;
 // "labeller"): swarmcap label's labeller (subject/label_points.h) labels
 // the points of every frame from the markers' own trajectories and the
 // model (one-to-one), and each frame's pose is its fit to the labelled
-// points, polished as above. Every frame gets the tracker's cost and quality record on the
-// same points, so frames.csv and summary.json read as the swarm's; a
-// frame after a lost one is "recovered". *labelling: the labels and the
-// labeller's figures.
+// points, polished as above. Every frame gets the tracker's cost and
+// quality record on the same observations, so frames.csv and summary.json
+// read as the swarm's; a frame after a lost one is "recovered".
+// *labelling: the labels and the labeller's figures.
 TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, const BodyModel& model,
                                    const TrackerOptions& options, const TrackProgress& progress,
                                    PointLabelling* labelling) {

@@ -258,8 +258,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "print summary.json");
   cmd->add_flag("--quiet", a->quiet, "no progress (a bar on a terminal, otherwise a line every 5 s with the time left)");
   AddForceFlag(cmd, &a->force);
-  cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option, input_option, points_solver_option, proposals_option,
-                 point_gate_option, point_kernel_option, match_mm_option, point_gate_mm, point_kernel_mm, match_mm] {
+  cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option, input_option,
+                 points_solver_option, proposals_option, point_gate_option, point_kernel_option, match_mm_option,
+                 point_gate_mm, point_kernel_mm, match_mm] {
     TrackerOptions& opt = a->options;
     const bool points = a->input == "points";
     if (points && subject_option->count() == 0) {

@@ -342,7 +342,9 @@ MarkerTake SynthesizeFromMarkers(const C3dData& data, const MarkerSynthOptions& 
     const ResampledPoints jc = ResampleC3dPoints(data, ids, fps);
     for (int f = 0; f < n; ++f) {
       Eigen::Matrix3Xd x(3, static_cast<Eigen::Index>(ids.size()));
-      for (size_t i = 0; i < ids.size(); ++i) x.col(static_cast<Eigen::Index>(i)) = R * (mpu * jc.points[i].col(begin + f)) + t;
+      for (size_t i = 0; i < ids.size(); ++i) {
+        x.col(static_cast<Eigen::Index>(i)) = R * (mpu * jc.points[i].col(begin + f)) + t;
+      }
       joint_centres.frames.push_back(f);
       joint_centres.positions.push_back(std::move(x));
     }

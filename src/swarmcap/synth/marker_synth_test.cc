@@ -247,7 +247,9 @@ TEST(MarkerSynthTest, PlugInGaitJointCentresArePlacedLikeTheMarkersForEvaluation
         continue;
       }
       // Segment points 100 mm apart along x, 10 mm further each frame.
-      for (int k = 0; k < 3; ++k) d.xyz[3 * s + k] = static_cast<float>(k == 0 ? 2000 + 100 * (p - c.num_points) + 10 * f : 700);
+      for (int k = 0; k < 3; ++k) {
+        d.xyz[3 * s + k] = static_cast<float>(k == 0 ? 2000 + 100 * (p - c.num_points) + 10 * f : 700);
+      }
       d.residual[s] = 0.0f;
     }
   }

@@ -609,7 +609,8 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
   if (proposals && !proposals->empty() && static_cast<int>(proposals->size()) != take.info.num_frames) {
-    throw UsageError(fmt::format("{} proposed poses for a take of {} frames", proposals->size(), take.info.num_frames));
+    throw UsageError(
+        fmt::format("{} proposed poses for a take of {} frames", proposals->size(), take.info.num_frames));
   }
   // 3-D points (TrackInput::kPoints): take.points, never streamed.
   const bool points = options.input == TrackInput::kPoints;
