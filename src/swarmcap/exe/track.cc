@@ -189,6 +189,9 @@ void AddTrackCommand(CLI::App& app) {
   cmd->add_flag("--recenter", o.recenter,
                 "re-centre each frame's search on its fit to the triangulated points when that costs less "
                 "(experimental; off by default)");
+  cmd->add_flag("--point-fit-proposal", o.point_fit_proposal,
+                "after each frame's search, offer its fit to the frame's triangulated points (articulated ICP, "
+                "--recenter's fit); kept when it costs less than 0.9 x the search's (experimental; off by default)");
   AutoInitOptions& ai = o.auto_init;
   cmd->add_option("--init-hypotheses", ai.yaw_hypotheses, "auto init: headings tried")->capture_default_str();
   cmd->add_option("--init-rounds", ai.rounds, "auto init: sweeps per heading")->capture_default_str();

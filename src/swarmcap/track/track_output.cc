@@ -182,8 +182,9 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   std::vector<double> ms, evals, fitness;
   std::array<std::vector<double>, kNumPartitions> stage_ms;
   std::vector<double> refine_ms;
-  int refined = 0, recovery_frames = 0, recovered = 0;
+  int refined = 0, recovery_frames = 0, recovered = 0, proposal_frames = 0;
   for (const FrameEstimate& f : result.frames) {
+    proposal_frames += f.proposal_won ? 1 : 0;
     refine_ms.push_back(f.refine_ms);
     refined += f.refined ? 1 : 0;
     recovery_frames += f.recovery_sweeps > 0 ? 1 : 0;
@@ -212,6 +213,10 @@ nlohmann::json TrackSummaryJson(const TrackerOptions& options, const TrackResult
   j["stage_ms"] = sm;
   j["refine"]["ms"] = {{"median", Percentile(refine_ms, 50)}};
   j["refine"]["frames_kept"] = refined;
+  // Frames whose estimate is a proposed pose (TrackerOptions::point_fit_proposal,
+  // or TrackTake's proposals).
+  j["point_fit_proposal"] = options.point_fit_proposal;
+  j["proposal_frames"] = proposal_frames;
   j["recovery"] = {{"sweeps", options.recovery_sweeps},
                    {"ratio", options.recovery_ratio},
                    {"margin", options.recovery_margin},

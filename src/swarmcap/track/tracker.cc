@@ -218,6 +218,7 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.reinit = false;
   base.noise_px = 0.0;
   base.recenter = false;
+  base.point_fit_proposal = false;
   base.motion_prior_weight = 0.0;
   base.limb_hypotheses = false;
   return base;
@@ -538,6 +539,28 @@ bool Tracker::Recenter(Eigen::VectorXd* center, long* evaluations) {
   return true;
 }
 
+bool Tracker::ProposePointFit(FrameEstimate* est) {
+  const std::vector<TriangulatedPoint>& tp = frame_points();
+  if (static_cast<int>(tp.size()) < options_.recenter_min_points) return false;
+  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(tp.size()));
+  for (size_t k = 0; k < tp.size(); ++k) points.col(static_cast<Eigen::Index>(k)) = tp[k].position;
+  Eigen::VectorXd q =
+      FitPoseToPoints(model_, points, est->q, options_.recenter_iterations, options_.recenter_max_pair_m);
+  model_.ClampToLimits(&q);
+  if (!q.allFinite()) return false;
+  double cost = Cost(q);
+  ++est->evaluations;
+  if (options_.refine) {
+    Refine(&q, &cost);
+    ++est->evaluations;
+  }
+  if (!(cost < kProposalRatio * est->fitness)) return false;
+  est->q = std::move(q);
+  est->fitness = cost;
+  est->proposal_won = true;
+  return true;
+}
+
 FrameEstimate Tracker::TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous) {
   const auto t0 = std::chrono::steady_clock::now();
   SetFrame(detections, frame);
@@ -763,6 +786,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
         }
       }
       if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
+      if (options.point_fit_proposal && !points) tracker.ProposePointFit(&est);
       if (proposals && !proposals->empty() && (*proposals)[static_cast<size_t>(f)].size() == kNumBodyParams) {
         // The frame's proposed pose, on the frame the search left set.
         Eigen::VectorXd q = (*proposals)[static_cast<size_t>(f)];

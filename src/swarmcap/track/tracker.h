@@ -195,6 +195,12 @@ struct TrackerOptions {
   // (12 fps, runs) and pulls a limb back onto its own points. Needs the
   // point prior and at least recenter_min_points points.
   bool recenter = false;
+  // The same fit as a proposal (issue 10, opt-in): after the frame's search,
+  // the estimate fitted to the frame's triangulated points (FitPoseToPoints
+  // from the estimate, as recenter, at least recenter_min_points points),
+  // clamped, refined when refine is on, replaces the estimate when it costs
+  // less than 0.9 x (TrackTake's proposals' rule; FrameEstimate::proposal_won).
+  bool point_fit_proposal = false;
   int recenter_min_points = 8;         // >= 1
   int recenter_iterations = 4;         // >= 1
   double recenter_max_pair_m = 0.15;   // > 0
@@ -381,6 +387,10 @@ class Tracker {
   // fit to the point prior's points when that costs less; true then. The
   // two costs compared are added to *evaluations (when given).
   bool Recenter(Eigen::VectorXd* center, long* evaluations = nullptr);
+  // TrackerOptions::point_fit_proposal on the current frame: the fit of
+  // est->q to the frame's triangulated points replaces it when it costs
+  // less than kProposalRatio x est->fitness; true then.
+  bool ProposePointFit(FrameEstimate* est);
   // SetFrame + Recenter + Sweep(center, 1, frame) + Refine when enabled,
   // timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);

@@ -343,6 +343,26 @@ TEST(Tracker, ProposalsReplaceTheSearchOnlyWhenTheyCostClearlyLess) {
   EXPECT_THROW(TrackTake(fx->take, *fx->model, o, {}, nullptr, &far), UsageError);
 }
 
+// TrackerOptions::point_fit_proposal: the estimate fitted to the frame's
+// triangulated points (clean: the markers themselves) is offered after
+// the search; off (the default and --paper's) the tracking is as before.
+TEST(Tracker, ThePointFitProposalReplacesAClearlyWorseSearch) {
+  const auto fx = MakeFixture("builtin:walk", 0.6);
+  TrackerOptions o;
+  o.refine = false;
+  o.recovery_sweeps = 0;
+  EXPECT_FALSE(o.point_fit_proposal);
+  EXPECT_FALSE(TrackerOptions::Paper(TrackerOptions{}).point_fit_proposal);
+  const TrackResult plain = TrackTake(fx->take, *fx->model, o);
+  o.point_fit_proposal = true;
+  const TrackResult fitted = TrackTake(fx->take, *fx->model, o);
+  int won = 0;
+  for (const FrameEstimate& f : fitted.frames) won += f.proposal_won ? 1 : 0;
+  EXPECT_GT(won, fitted.poses.size() / 2);
+  EXPECT_LT(Evaluate(*fx->take.truth, fitted.markers).mean_mm, 0.5 * Evaluate(*fx->take.truth, plain.markers).mean_mm);
+  for (const FrameEstimate& f : plain.frames) EXPECT_FALSE(f.proposal_won);
+}
+
 TEST(Tracker, TheResidualErrorIsTheOptimizersNotTheLikelihoods) {
   const auto fx = MakeFixture("builtin:walk", 0.3);
   const OracleFitResult truth = FitTakeToTruth(fx->take, *fx->model);
