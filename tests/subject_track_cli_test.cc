@@ -348,46 +348,36 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   r = RunCli("track --take " + dir_ + "/notruth --subject " + subject + " --init truth --out " + dir_ + "/e6");
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("truth.csv"), std::string::npos) << r.out;
-  // --input points: without --subject, with the epipolar likelihood, with
-  // the smoother, or on a take without points.csv; point flags without it.
+  // --input points without --subject.
   r = RunCli("track --take " + take + " --input points --out " + dir_ + "/e7");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--subject"), std::string::npos) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --input points --likelihood epipolar --out " + dir_ +
-             "/e8");
-  EXPECT_EQ(r.code, 2) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --input points --smooth offline --out " + dir_ +
-             "/e9");
-  EXPECT_EQ(r.code, 2) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --point-gate-mm 50 --out " + dir_ + "/e10");
-  EXPECT_EQ(r.code, 2) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --input points --point-kernel-mm 0 --out " + dir_ +
-             "/e11");
-  EXPECT_EQ(r.code, 2) << r.out;
+  // Usage errors of the point flags, the solvers and the proposals:
+  // --input points with the epipolar likelihood or the smoother, point flags
+  // without it, --points-solver only with --input points and only labeller
+  // or swarm, --proposals only on detections and only labeller or none.
+  const std::string track = "track --take " + take + " --subject " + subject;
+  const std::vector<std::pair<std::string, std::string>> usage = {
+      {" --input points --likelihood epipolar", "/e8"}, {" --input points --smooth offline", "/e9"},
+      {" --point-gate-mm 50", "/e10"},                  {" --input points --point-kernel-mm 0", "/e11"},
+      {" --points-solver swarm", "/e14"},               {" --input points --points-solver icp", "/e15"},
+      {" --input points --proposals none", "/e16"},     {" --proposals some", "/e17"}};
+  for (const auto& [flags, out] : usage) {
+    r = RunCli(track + flags + " --out " + dir_ + out);
+    EXPECT_EQ(r.code, 2) << flags << ": " << r.out;
+  }
+  // A take without points.csv: exit 3.
   fs::copy(take, dir_ + "/nopoints", fs::copy_options::recursive);
   fs::remove(dir_ + "/nopoints/points.csv");
   r = RunCli("track --take " + dir_ + "/nopoints --subject " + subject + " --input points --out " + dir_ + "/e12");
   EXPECT_EQ(r.code, 3) << r.out;
   EXPECT_NE(r.out.find("points.csv"), std::string::npos) << r.out;
-  // The labeller starts itself: --init truth needs the swarm; --points-solver
-  // only with --input points, and only labeller or swarm.
-  r = RunCli("track --take " + take + " --subject " + subject + " --input points --init truth --out " + dir_ + "/e13");
+  // The labeller starts itself: --init truth needs the swarm.
+  r = RunCli(track + " --input points --init truth --out " + dir_ + "/e13");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--points-solver swarm"), std::string::npos) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --points-solver swarm --out " + dir_ + "/e14");
-  EXPECT_EQ(r.code, 2) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --input points --points-solver icp --out " + dir_ +
-             "/e15");
-  EXPECT_EQ(r.code, 2) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --input points --proposals none --out " + dir_ +
-             "/e16");
-  EXPECT_EQ(r.code, 2) << r.out;
-  r = RunCli("track --take " + take + " --subject " + subject + " --proposals some --out " + dir_ + "/e17");
-  EXPECT_EQ(r.code, 2) << r.out;
   // Without proposals: the tracker alone, and summary.json says so.
-  r = RunCli("track --take " + take + " --subject " + subject + " --proposals none --quiet --json --out " + dir_ +
-                 "/plain_tracker",
-             false);
+  r = RunCli(track + " --proposals none --quiet --json --out " + dir_ + "/plain_tracker", false);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "none");
   for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12", "/e13", "/e14", "/e15", "/e16", "/e17"}) {
