@@ -213,6 +213,10 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
       const auto jf = RunCli("eval --truth " + dir_ + "/fit/joints.csv --estimate " + out + "/joints.csv", false);
       ASSERT_EQ(jf.code, 0) << jf.out;
       EXPECT_NE(jf.out.find("14 markers"), std::string::npos) << jf.out;
+      // An estimate of other markers than the truth's: a bad file, exit 3.
+      const auto other = RunCli("eval --truth " + dir_ + "/fit/joints.csv --estimate " + out + "/markers.csv");
+      EXPECT_EQ(other.code, 3) << other.out;
+      EXPECT_NE(other.out.find("names none of the 14 markers"), std::string::npos) << other.out;
     }
     // markers.c3d: the tracked markers, labelled, in millimetres; LFHD of
     // the first tracked frame as markers.csv has it.

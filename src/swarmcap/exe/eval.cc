@@ -114,6 +114,11 @@ EvalTracks ReadEvalTracks(const std::string& truth_path, const std::string& esti
       out.ignored.push_back(n);
     }
   }
+  if (out.ignored.size() == estimate_names.size()) {
+    throw InputError(estimate_path, 0, "marker",
+                     fmt::format("names none of the {} markers of {} (a different marker set?)", truth_names.size(),
+                                 truth_path));
+  }
   const int n = static_cast<int>(truth_names.size());
   auto as_track = [&](const NamedMarkerTrack& t) {
     MarkerTrack m;
