@@ -297,6 +297,10 @@ TEST_F(SubjectTrackCliTest, TracksFromThe3dPoints) {
         EXPECT_EQ(j["algorithm"], "point-labeller");
         EXPECT_EQ(j["init"]["method"], "point-labeller-start");
         EXPECT_GE(j["points_solver"]["starts"].get<int>(), 1);
+        // No noise on these points (the labeller's estimate is under 1 mm):
+        // the automatic trajectory filter stays off.
+        EXPECT_LT(j["points_solver"]["noise_estimate_mm"].get<double>(), 1.0);
+        EXPECT_EQ(j["points_solver"]["filter_hz"].get<double>(), 0.0);
       } else if (init == "auto") {
         EXPECT_EQ(j["init"]["method"], "subject-labelling");
         EXPECT_GT(j["init"]["subject_labelling"]["points"].get<int>(), 30);
@@ -317,6 +321,26 @@ TEST_F(SubjectTrackCliTest, TracksFromThe3dPoints) {
       EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
     }
   }
+  // With 10 mm of noise on the points the filter turns on (6 Hz) and the
+  // labelled trajectories, low-passed, fit closer than unfiltered (the
+  // recording's motion is slow beside the filter).
+  const std::string noisier = dir_ + "/take_noise10";
+  const auto n10 = RunCli("synth --markers " + dir_ + "/trial.c3d --frames 101:131 --seed 3 --noise-mm 10 "
+                          "--perturb-points --out " + noisier);
+  ASSERT_EQ(n10.code, 0) << n10.out;
+  double mm[2] = {0.0, 0.0};
+  for (int filtered = 0; filtered < 2; ++filtered) {
+    const std::string out = noisier + (filtered ? "_auto" : "_off");
+    const auto r = RunCli("track --take " + noisier + " --subject " + dir_ + "/subject --input points --quiet --json" +
+                              (filtered ? "" : " --points-filter-hz 0") + " --out " + out,
+                          false);
+    ASSERT_EQ(r.code, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["points_solver"]["noise_estimate_mm"].get<double>(), 5.0);
+    EXPECT_EQ(j["points_solver"]["filter_hz"].get<double>(), filtered ? 6.0 : 0.0);
+    mm[filtered] = j["eval"]["mean_mm"].get<double>();
+  }
+  EXPECT_LT(mm[1], mm[0]);
 }
 
 TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
@@ -365,7 +389,8 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
       {" --input points --likelihood epipolar", "/e8"}, {" --input points --smooth offline", "/e9"},
       {" --point-gate-mm 50", "/e10"},                  {" --input points --point-kernel-mm 0", "/e11"},
       {" --points-solver swarm", "/e14"},               {" --input points --points-solver icp", "/e15"},
-      {" --input points --proposals none", "/e16"},     {" --proposals some", "/e17"}};
+      {" --input points --proposals none", "/e16"},     {" --proposals some", "/e17"},
+      {" --input points --points-filter-hz fast", "/e18"}, {" --input points --points-filter-hz -1", "/e19"}};
   for (const auto& [flags, out] : usage) {
     r = RunCli(track + flags + " --out " + dir_ + out);
     EXPECT_EQ(r.code, 2) << flags << ": " << r.out;
@@ -384,7 +409,10 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   r = RunCli(track + " --proposals none --quiet --json --out " + dir_ + "/plain_tracker", false);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "none");
-  for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12", "/e13", "/e14", "/e15", "/e16", "/e17"}) {
+  r = RunCli("track --take " + dir_ + "/take19 --points-filter-hz 6 --out " + dir_ + "/e20");
+  EXPECT_EQ(r.code, 2) << r.out;  // a 19-marker take: the filter is the subject labeller's
+  for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12", "/e13", "/e14", "/e15", "/e16", "/e17", "/e18",
+                        "/e19", "/e20"}) {
     EXPECT_FALSE(fs::exists(dir_ + e)) << e;
   }
 }

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <cmath>
 #include <memory>
+#include <numbers>
 #include <utility>
 
 #include <fmt/core.h>
@@ -291,6 +293,50 @@ std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const Triangulat
 constexpr double kPolishPriorPerNoiseMm = 0.005;
 constexpr double kPolishPriorMin = 1e-3;
 
+// The automatic trajectory filter (SubjectTrackSettings::points_filter_hz
+// < 0): the cut-off of gait analysis' usual low-pass (Plug-in Gait's
+// pipeline filters the trajectories before its model too), on when the
+// labeller's noise estimate says the points are noisy (clean recordings
+// read 0.1 mm).
+constexpr double kAutoFilterHz = 6.0;
+constexpr double kAutoFilterNoiseMm = 1.0;
+
+double ResolveFilterHz(double filter_hz, double noise_mm) {
+  if (filter_hz >= 0.0) return filter_hz;
+  return noise_mm > kAutoFilterNoiseMm ? kAutoFilterHz : 0.0;
+}
+
+// Each marker's labelled positions (targets[f].col(m), NaN when unlabelled)
+// low-passed over time by a Gaussian whose frequency response halves at
+// about cutoff_hz (sd = fps / (2 pi cutoff_hz) frames, taps to 3 sd): the
+// weighted mean of the labelled samples in the window, for the frames
+// that have a sample (a gap stays a gap).
+std::vector<Eigen::Matrix3Xd> FilterTrajectories(const std::vector<Eigen::Matrix3Xd>& targets, double fps,
+                                                 double cutoff_hz) {
+  if (!(cutoff_hz > 0.0) || targets.empty()) return targets;
+  const double sd = fps / (2.0 * std::numbers::pi * cutoff_hz);
+  const int half = static_cast<int>(std::ceil(3.0 * sd));
+  std::vector<double> w(static_cast<size_t>(2 * half + 1));
+  for (int k = -half; k <= half; ++k) w[static_cast<size_t>(k + half)] = std::exp(-0.5 * (k / sd) * (k / sd));
+  const int n = static_cast<int>(targets.size());
+  std::vector<Eigen::Matrix3Xd> out = targets;
+  for (int f = 0; f < n; ++f) {
+    for (Eigen::Index m = 0; m < targets[static_cast<size_t>(f)].cols(); ++m) {
+      if (!targets[static_cast<size_t>(f)].col(m).allFinite()) continue;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double total = 0.0;
+      for (int k = -half; k <= half; ++k) {
+        const int g = f + k;
+        if (g < 0 || g >= n || !targets[static_cast<size_t>(g)].col(m).allFinite()) continue;
+        sum += w[static_cast<size_t>(k + half)] * targets[static_cast<size_t>(g)].col(m);
+        total += w[static_cast<size_t>(k + half)];
+      }
+      out[static_cast<size_t>(f)].col(m) = sum / total;
+    }
+  }
+  return out;
+}
+
 // --input points by the labeller (SubjectTrackSettings::points_solver
 // "labeller"): swarmcap label's labeller (subject/label_points.h) labels
 // the points of every frame from the markers' own trajectories and the
@@ -300,8 +346,8 @@ constexpr double kPolishPriorMin = 1e-3;
 // read as the swarm's; a frame after a lost one is "recovered".
 // *labelling: the labels and the labeller's figures.
 TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, const BodyModel& model,
-                                   const TrackerOptions& options, const TrackProgress& progress,
-                                   PointLabelling* labelling) {
+                                   const TrackerOptions& options, const TrackProgress& progress, double filter_hz,
+                                   PointLabelling* labelling, double* filter_hz_used) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::vector<Eigen::Vector3d>> points(take.points.size());
   for (size_t f = 0; f < take.points.size(); ++f) {
@@ -319,6 +365,19 @@ TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, con
   BodyData data(model);
   MarkerFitOptions polish;
   polish.prior_weight = std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling->noise_mm);
+  // The labelled points of every frame as the fit's targets, filtered.
+  std::vector<Eigen::Matrix3Xd> targets(static_cast<size_t>(n), MarkerTrack::AbsentFrame(model.num_markers()));
+  for (int f = 0; f < n; ++f) {
+    const std::vector<int>& l = labelling->labels[static_cast<size_t>(f)];
+    for (size_t k = 0; k < l.size(); ++k) {
+      if (l[k] >= 0) {
+        targets[static_cast<size_t>(f)].col(l[k]) =
+            take.points[static_cast<size_t>(f)].col(static_cast<Eigen::Index>(k));
+      }
+    }
+  }
+  *filter_hz_used = ResolveFilterHz(filter_hz, labelling->noise_mm);
+  targets = FilterTrajectories(targets, take.info.fps, *filter_hz_used);
   bool lost = false;
   for (int f = 0; f < n; ++f) {
     if (options.input == TrackInput::kPoints) {
@@ -330,13 +389,8 @@ TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, con
     est.frame = f;
     est.q = labelling->poses[static_cast<size_t>(f)];
     // The polish: the marker fit of `fit --subject` to the frame's labelled
-    // points, held to the labeller's pose.
-    Eigen::Matrix3Xd target = MarkerTrack::AbsentFrame(model.num_markers());
-    const std::vector<int>& l = labelling->labels[static_cast<size_t>(f)];
-    for (size_t k = 0; k < l.size(); ++k) {
-      if (l[k] >= 0) target.col(l[k]) = take.points[static_cast<size_t>(f)].col(static_cast<Eigen::Index>(k));
-    }
-    FitPoseToMarkers(model, target, polish, &est.q, &data);
+    // (filtered) points, held to the labeller's pose.
+    FitPoseToMarkers(model, targets[static_cast<size_t>(f)], polish, &est.q, &data);
     est.fitness = tracker.Cost(est.q);
     est.evaluations = 1;
     // The labeller's time: its start (search) on the first frame, the rest spread evenly.
@@ -439,6 +493,10 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   if (settings.points_solver != "labeller" && settings.points_solver != "swarm") {
     throw UsageError("--points-solver must be labeller or swarm, got " + QuoteInput(settings.points_solver));
   }
+  if (!(settings.points_filter_hz <= 1000.0) || !std::isfinite(settings.points_filter_hz)) {
+    throw UsageError(fmt::format("--points-filter-hz must be auto, 0 or in (0, 1000] Hz, got {:g}",
+                                 settings.points_filter_hz));
+  }
   if (settings.proposals != "labeller" && settings.proposals != "none") {
     throw UsageError("--proposals must be labeller or none, got " + QuoteInput(settings.proposals));
   }
@@ -496,6 +554,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   SmootherOptions smooth = smoother;
   if (points) smooth.mode = SmoothMode::kOff;
   PointLabelling labelling;
+  double filter_hz = 0.0;  // the trajectory filter's cut-off used (0: none)
   FrameSolver solver;
   // 2-D detections with proposals: every frame's detections triangulated
   // (at the init's threshold scale), the points labelled over time by the
@@ -512,13 +571,14 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
       Take with_points = t;
       with_points.points = triangulated;
-      TrackResult labelled = TrackPointsByLabelling(in.subject, with_points, m, o, {}, &labelling);
+      TrackResult labelled =
+          TrackPointsByLabelling(in.subject, with_points, m, o, {}, settings.points_filter_hz, &labelling, &filter_hz);
       return TrackTake(t, m, o, p, nullptr, &labelled.poses.q);
     };
   }
   if (labeller) {
     solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
-      return TrackPointsByLabelling(in.subject, t, m, o, p, &labelling);
+      return TrackPointsByLabelling(in.subject, t, m, o, p, settings.points_filter_hz, &labelling, &filter_hz);
     };
   }
   TrackReport report = TrackLoadedTake(take, take_dir, options, "", progress, smooth, range, &model, solver);
@@ -532,7 +592,8 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
         {"starts", labelling.starts},
         {"start_s", labelling.start_seconds},
         {"noise_estimate_mm", labelling.noise_mm},
-        {"polish_prior_m_per_rad", std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling.noise_mm)}};
+        {"polish_prior_m_per_rad", std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling.noise_mm)},
+        {"filter_hz", filter_hz}};
     report.summary["init"] = {{"mode", "auto"}, {"method", "point-labeller-start"}, {"starts", labelling.starts}};
   } else if (points) {
     report.summary["points_solver"] = {{"name", "swarm"}};
@@ -545,6 +606,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
       pj["threshold_scale"] = init.ok ? init.threshold_scale : 1.0;
       pj["starts"] = labelling.starts;
       pj["noise_estimate_mm"] = labelling.noise_mm;
+      pj["filter_hz"] = filter_hz;
       pj["frames_won"] = won;
     }
     report.summary["proposals"] = pj;

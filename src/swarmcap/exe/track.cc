@@ -73,7 +73,7 @@ void AddTrackCommand(CLI::App& app) {
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     int label_passes = kDefaultLabelPasses;
-    std::string points_solver = "labeller", proposals = "labeller";
+    std::string points_solver = "labeller", proposals = "labeller", points_filter = "auto";
     bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
     bool strict = false, no_reinit = false, limb_hypotheses = false, no_limb_hypotheses = false;
@@ -229,6 +229,12 @@ void AddTrackCommand(CLI::App& app) {
                       "tracker's search on the 3-D nearest-point likelihood; needed for --init truth)")
           ->check(CLI::IsMember({"labeller", "swarm"}))
           ->capture_default_str();
+  CLI::Option* points_filter_option =
+      cmd->add_option("--points-filter-hz", a->points_filter,
+                      "with --subject, the labeller (3-D points, and the 2-D proposals): low-pass each labelled "
+                      "trajectory before the frame's fit, a Gaussian of this cut-off in Hz (gaps never filled); "
+                      "auto: 6 Hz when the labeller's noise estimate is above 1 mm, else off; 0: off")
+          ->capture_default_str();
   CLI::Option* proposals_option =
       cmd->add_option("--proposals", a->proposals,
                       "with --subject on 2-D detections: labeller (every frame's detections triangulated, the points "
@@ -263,7 +269,7 @@ void AddTrackCommand(CLI::App& app) {
   AddForceFlag(cmd, &a->force);
   cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option, input_option,
                  points_solver_option, proposals_option, point_gate_option, point_kernel_option, match_mm_option,
-                 point_gate_mm, point_kernel_mm, match_mm] {
+                 point_gate_mm, point_kernel_mm, match_mm, points_filter_option] {
     TrackerOptions& opt = a->options;
     const bool points = a->input == "points";
     if (points && subject_option->count() == 0) {
@@ -324,6 +330,18 @@ void AddTrackCommand(CLI::App& app) {
     settings.label_passes = a->label_passes;
     settings.points_solver = a->points_solver;
     settings.proposals = a->proposals;
+    if (a->points_filter != "auto") {
+      char* end = nullptr;
+      settings.points_filter_hz = std::strtod(a->points_filter.c_str(), &end);
+      if (a->points_filter.empty() || *end != '\0' || !(settings.points_filter_hz >= 0.0 &&
+                                                         settings.points_filter_hz <= 1000.0)) {
+        throw UsageError("--points-filter-hz must be auto, 0 or a cut-off in (0, 1000] Hz, got '" +
+                         a->points_filter + "'");
+      }
+    }
+    if (!with_subject && points_filter_option->count() > 0) {
+      throw UsageError("track: --points-filter-hz goes with --subject");
+    }
     const TrackReport r = with_subject ? TrackSubjectToFolder(a->take, a->subject, a->out, opt, a->quiet, smooth,
                                                               OutputRule{"track", a->force, {}}, frames, settings)
                                        : TrackToFolder(a->take, a->out, opt, a->mapping, a->quiet, smooth,
