@@ -409,8 +409,8 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   r = RunCli(track + " --proposals none --quiet --json --out " + dir_ + "/plain_tracker", false);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "none");
-  r = RunCli("track --take " + dir_ + "/take19 --points-filter-hz 6 --out " + dir_ + "/e20");
-  EXPECT_EQ(r.code, 2) << r.out;  // a 19-marker take: the filter is the subject labeller's
+  r = RunCli(track + " --points-filter-hz 6 --out " + dir_ + "/e20");
+  EXPECT_EQ(r.code, 2) << r.out;  // 2-D detections: the filter is the 3-D labeller's
   for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12", "/e13", "/e14", "/e15", "/e16", "/e17", "/e18",
                         "/e19", "/e20"}) {
     EXPECT_FALSE(fs::exists(dir_ + e)) << e;

@@ -99,9 +99,10 @@ struct SubjectTrackSettings {
   int label_passes = kDefaultLabelPasses;  // 2-D: 0..10
   std::string points_solver = "labeller";  // 3-D points: labeller | swarm
   std::string proposals = "labeller";      // 2-D: labeller (the labeller's poses proposed to the tracker) | none
-  // The labeller's labelled trajectories low-passed before each frame's fit
-  // (a Gaussian of this cut-off, Hz; gaps never filled): < 0 auto (6 Hz when
-  // the labeller's noise estimate exceeds 1 mm per axis, else off), 0 off.
+  // 3-D points: the labeller's labelled trajectories low-passed before each
+  // frame's fit (a Gaussian of this cut-off, Hz; gaps never filled): < 0
+  // auto (6 Hz when the labeller's noise estimate exceeds 1 mm per axis,
+  // else off), 0 off.
   double points_filter_hz = -1.0;
 };
 TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string& subject_dir,

@@ -571,8 +571,8 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
       Take with_points = t;
       with_points.points = triangulated;
-      TrackResult labelled =
-          TrackPointsByLabelling(in.subject, with_points, m, o, {}, settings.points_filter_hz, &labelling, &filter_hz);
+      // Unfiltered: on the proposals the filter measured no better (docs/RESULTS.md).
+      TrackResult labelled = TrackPointsByLabelling(in.subject, with_points, m, o, {}, 0.0, &labelling, &filter_hz);
       return TrackTake(t, m, o, p, nullptr, &labelled.poses.q);
     };
   }
@@ -606,7 +606,6 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
       pj["threshold_scale"] = init.ok ? init.threshold_scale : 1.0;
       pj["starts"] = labelling.starts;
       pj["noise_estimate_mm"] = labelling.noise_mm;
-      pj["filter_hz"] = filter_hz;
       pj["frames_won"] = won;
     }
     report.summary["proposals"] = pj;

@@ -231,9 +231,9 @@ void AddTrackCommand(CLI::App& app) {
           ->capture_default_str();
   CLI::Option* points_filter_option =
       cmd->add_option("--points-filter-hz", a->points_filter,
-                      "with --subject, the labeller (3-D points, and the 2-D proposals): low-pass each labelled "
-                      "trajectory before the frame's fit, a Gaussian of this cut-off in Hz (gaps never filled); "
-                      "auto: 6 Hz when the labeller's noise estimate is above 1 mm, else off; 0: off")
+                      "--input points, the labeller: low-pass each labelled trajectory before the frame's fit, a "
+                      "Gaussian of this cut-off in Hz (gaps never filled); auto: 6 Hz when the labeller's noise "
+                      "estimate is above 1 mm, else off; 0: off")
           ->capture_default_str();
   CLI::Option* proposals_option =
       cmd->add_option("--proposals", a->proposals,
@@ -339,8 +339,8 @@ void AddTrackCommand(CLI::App& app) {
                          a->points_filter + "'");
       }
     }
-    if (!with_subject && points_filter_option->count() > 0) {
-      throw UsageError("track: --points-filter-hz goes with --subject");
+    if (!points && points_filter_option->count() > 0) {
+      throw UsageError("track: --points-filter-hz goes with --subject --input points");
     }
     const TrackReport r = with_subject ? TrackSubjectToFolder(a->take, a->subject, a->out, opt, a->quiet, smooth,
                                                               OutputRule{"track", a->force, {}}, frames, settings)
