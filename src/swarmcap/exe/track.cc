@@ -357,11 +357,25 @@ void AddTrackCommand(CLI::App& app) {
     const std::string range = fr["begin"].get<int>() == 0 && fr["end"] == fr["take_frames"]
                                   ? std::string()
                                   : fmt::format(" ({}:{})", fr["begin"].get<int>(), fr["end"].get<int>());
-    fmt::print("tracked {}: {} frames{}, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
-               "per frame\n",
-               a->take, r.result.frames.size(), range, opt.algorithm, points ? "points" : opt.likelihood.type, opt.config, opt.seed,
-               r.summary["median_ms"].get<double>(),
-               r.summary["evaluations_per_frame"]["mean"].get<double>());
+    if (r.summary.value("algorithm", "") == "point-labeller") {
+      // --input points by the labeller: no swarm, no budget.
+      const nlohmann::json& ps = r.summary["points_solver"];
+      fmt::print("tracked {}: {} frames{}, the points labelled over time and each frame fitted (point-labeller; "
+                 "noise {:.2f} mm, filter {}), {:.2f} ms per frame (median; the start {:.1f} s on the first)\n",
+                 a->take, r.result.frames.size(), range, ps["noise_estimate_mm"].get<double>(),
+                 ps["filter_hz"].get<double>() > 0.0 ? fmt::format("{:g} Hz", ps["filter_hz"].get<double>()) : "off",
+                 r.summary["median_ms"].get<double>(), ps["start_s"].get<double>());
+    } else {
+      fmt::print("tracked {}: {} frames{}, {} / {} / {}, seed {}, {:.2f} ms per frame (median), {:.0f} evaluations "
+                 "per frame\n",
+                 a->take, r.result.frames.size(), range, opt.algorithm, points ? "points" : opt.likelihood.type,
+                 opt.config, opt.seed, r.summary["median_ms"].get<double>(),
+                 r.summary["evaluations_per_frame"]["mean"].get<double>());
+    }
+    if (with_subject && !points && r.summary.contains("proposals") && r.summary["proposals"]["mode"] == "labeller") {
+      fmt::print("  proposals (the labeller of the triangulated points): kept on {} frames\n",
+                 r.summary["proposals"]["frames_won"].get<long>());
+    }
     if (smooth.mode != SmoothMode::kOff && r.smooth.mode != "off") {  // --input points: no smoother
       fmt::print("  smoothed ({}): cost {:.1f} -> {:.1f}, {:.2f} ms per frame\n", r.smooth.mode, r.smooth.cost_before,
                  r.smooth.cost_after, r.smooth.ms_per_frame);
@@ -376,7 +390,7 @@ void AddTrackCommand(CLI::App& app) {
                  r.warnings.lines.size());
     }
     fmt::print("  files: {}/ (poses.csv markers.csv motion.bvh frames.csv summary.json{})\n", a->out,
-               with_subject ? " labels.csv markers.c3d" : "");
+               with_subject ? " labels.csv markers.c3d joints.csv" : "");
     if (a->strict && lost > 0) throw CommandExit{kExitLost};
   });
 }
