@@ -307,8 +307,8 @@ double ResolveFilterHz(double filter_hz, double noise_mm) {
 }
 
 // Each marker's labelled positions (targets[f].col(m), NaN when unlabelled)
-// low-passed over time by a Gaussian whose frequency response halves at
-// about cutoff_hz (sd = fps / (2 pi cutoff_hz) frames, taps to 3 sd): the
+// low-passed over time by a Gaussian of sd = fps / (2 pi cutoff_hz) frames
+// (its gain at cutoff_hz is e^-1/2 = 0.61; taps to 3 sd): the
 // weighted mean of the labelled samples in the window, for the frames
 // that have a sample (a gap stays a gap).
 std::vector<Eigen::Matrix3Xd> FilterTrajectories(const std::vector<Eigen::Matrix3Xd>& targets, double fps,
