@@ -273,11 +273,8 @@ std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const Triangulat
   std::vector<Eigen::Matrix3Xd> out;
   long total = 0;
   for (int f = range.begin; f < range.end; ++f) {
-    const std::vector<TriangulatedPoint> tp = TriangulateDetections(take.rig, take.detections, f, options);
-    Eigen::Matrix3Xd x(3, static_cast<Eigen::Index>(tp.size()));
-    for (size_t k = 0; k < tp.size(); ++k) x.col(static_cast<Eigen::Index>(k)) = tp[k].position;
-    total += static_cast<long>(tp.size());
-    out.push_back(std::move(x));
+    out.push_back(PointPositions(TriangulateDetections(take.rig, take.detections, f, options)));
+    total += static_cast<long>(out.back().cols());
   }
   *per_frame = out.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(out.size());
   return out;
@@ -292,6 +289,7 @@ std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const Triangulat
 // 18.43 -> 18.27 mm; a weak hold gives 19.04).
 constexpr double kPolishPriorPerNoiseMm = 0.005;
 constexpr double kPolishPriorMin = 1e-3;
+double PolishPriorWeight(double noise_mm) { return std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * noise_mm); }
 
 // The automatic trajectory filter (SubjectTrackSettings::points_filter_hz
 // < 0): the cut-off of gait analysis' usual low-pass (Plug-in Gait's
@@ -337,34 +335,24 @@ std::vector<Eigen::Matrix3Xd> FilterTrajectories(const std::vector<Eigen::Matrix
   return out;
 }
 
-// --input points by the labeller (SubjectTrackSettings::points_solver
-// "labeller"): swarmcap label's labeller (subject/label_points.h) labels
-// the points of every frame from the markers' own trajectories and the
-// model (one-to-one), and each frame's pose is its fit to the labelled
-// points, polished as above. Every frame gets the tracker's cost and
-// quality record on the same observations, so frames.csv and summary.json
-// read as the swarm's; a frame after a lost one is "recovered".
-// *labelling: the labels and the labeller's figures.
-TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, const BodyModel& model,
-                                   const TrackerOptions& options, const TrackProgress& progress, double filter_hz,
-                                   PointLabelling* labelling, double* filter_hz_used) {
+// The labeller's poses of a take's points (take.points, in the model's
+// frame): swarmcap label's labeller (subject/label_points.h) labels the
+// points of every frame from the markers' own trajectories and the model
+// (one-to-one); each frame's pose is its fit to the labelled points
+// (their trajectories filtered at filter_hz, ResolveFilterHz), polished as
+// above. *labelling: the labels and the labeller's figures; *filter_hz_used:
+// the cut-off used (0: none); *ms: the wall time.
+std::vector<Eigen::VectorXd> LabelledPoses(const Subject& subject, const Take& take, const BodyModel& model,
+                                           double filter_hz, PointLabelling* labelling, double* filter_hz_used,
+                                           double* ms) {
   const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(take.points.size());
   std::vector<std::vector<Eigen::Vector3d>> points(take.points.size());
   for (size_t f = 0; f < take.points.size(); ++f) {
     for (Eigen::Index k = 0; k < take.points[f].cols(); ++k) points[f].push_back(take.points[f].col(k));
   }
   *labelling = LabelPoints(subject, points);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const int n = static_cast<int>(take.points.size());
   SWARMCAP_CHECK(static_cast<int>(labelling->poses.size()) == n);
-  TrackResult r;
-  r.fps = take.info.fps;
-  r.noise_options = options;
-  r.markers.names = model.marker_names();
-  Tracker tracker(model, take.rig, take.info.fps, options);
-  BodyData data(model);
-  MarkerFitOptions polish;
-  polish.prior_weight = std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling->noise_mm);
   // The labelled points of every frame as the fit's targets, filtered.
   std::vector<Eigen::Matrix3Xd> targets(static_cast<size_t>(n), MarkerTrack::AbsentFrame(model.num_markers()));
   for (int f = 0; f < n; ++f) {
@@ -378,31 +366,50 @@ TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, con
   }
   *filter_hz_used = ResolveFilterHz(filter_hz, labelling->noise_mm);
   targets = FilterTrajectories(targets, take.info.fps, *filter_hz_used);
+  // The polish: the marker fit of `fit --subject` to each frame's labelled
+  // (filtered) points, held to the labeller's pose.
+  MarkerFitOptions polish;
+  polish.prior_weight = PolishPriorWeight(labelling->noise_mm);
+  BodyData data(model);
+  std::vector<Eigen::VectorXd> poses = labelling->poses;
+  for (int f = 0; f < n; ++f) {
+    FitPoseToMarkers(model, targets[static_cast<size_t>(f)], polish, &poses[static_cast<size_t>(f)], &data);
+  }
+  *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return poses;
+}
+
+// --input points by the labeller (SubjectTrackSettings::points_solver
+// "labeller"): the poses of LabelledPoses, each frame with the tracker's
+// cost and quality record on the same points, so frames.csv and
+// summary.json read as the swarm's.
+TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, const BodyModel& model,
+                                   const TrackerOptions& options, const TrackProgress& progress, double filter_hz,
+                                   PointLabelling* labelling, double* filter_hz_used) {
+  double ms = 0.0;
+  const std::vector<Eigen::VectorXd> poses =
+      LabelledPoses(subject, take, model, filter_hz, labelling, filter_hz_used, &ms);
+  const int n = static_cast<int>(poses.size());
+  TrackResult r;
+  r.fps = take.info.fps;
+  r.noise_options = options;
+  r.markers.names = model.marker_names();
+  Tracker tracker(model, take.rig, take.info.fps, options);
+  BodyData data(model);
+  // The labeller's time: its start (search) on the first frame, the rest spread evenly.
+  const double start_ms = std::min(ms, 1000.0 * labelling->start_seconds);
   bool lost = false;
   for (int f = 0; f < n; ++f) {
-    if (options.input == TrackInput::kPoints) {
-      tracker.SetFrame(take.points[static_cast<size_t>(f)], f);
-    } else {
-      tracker.SetFrame(take.detections, f);
-    }
+    tracker.SetFrame(take.points[static_cast<size_t>(f)], f);
     FrameEstimate est;
     est.frame = f;
-    est.q = labelling->poses[static_cast<size_t>(f)];
-    // The polish: the marker fit of `fit --subject` to the frame's labelled
-    // (filtered) points, held to the labeller's pose.
-    FitPoseToMarkers(model, targets[static_cast<size_t>(f)], polish, &est.q, &data);
+    est.q = poses[static_cast<size_t>(f)];
     est.fitness = tracker.Cost(est.q);
     est.evaluations = 1;
-    // The labeller's time: its start (search) on the first frame, the rest spread evenly.
-    const double start_ms = std::min(ms, 1000.0 * labelling->start_seconds);
     est.ms = (ms - start_ms) / n + (f == 0 ? start_ms : 0.0);
     ForwardKinematics(model, est.q, &data);
     est.quality = AssessFrame(model, tracker.observations(), data.markers, options.quality);
-    if (est.quality.lost) {
-      est.status = "lost";
-    } else {
-      est.status = lost ? "recovered" : (est.quality.unsupported.empty() ? "tracked" : "uncertain");
-    }
+    est.status = FrameStatus(est.quality, lost);
     lost = est.quality.lost;
     r.poses.frames.push_back(f);
     r.poses.q.push_back(est.q);
@@ -572,8 +579,10 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
       Take with_points = t;
       with_points.points = triangulated;
       // Unfiltered: on the proposals the filter measured no better (docs/RESULTS.md).
-      TrackResult labelled = TrackPointsByLabelling(in.subject, with_points, m, o, {}, 0.0, &labelling, &filter_hz);
-      return TrackTake(t, m, o, p, nullptr, &labelled.poses.q);
+      double ms = 0.0;
+      const std::vector<Eigen::VectorXd> proposed =
+          LabelledPoses(in.subject, with_points, m, 0.0, &labelling, &filter_hz, &ms);
+      return TrackTake(t, m, o, p, nullptr, &proposed);
     };
   }
   if (labeller) {
@@ -592,7 +601,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
         {"starts", labelling.starts},
         {"start_s", labelling.start_seconds},
         {"noise_estimate_mm", labelling.noise_mm},
-        {"polish_prior_m_per_rad", std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * labelling.noise_mm)},
+        {"polish_prior_m_per_rad", PolishPriorWeight(labelling.noise_mm)},
         {"filter_hz", filter_hz}};
     report.summary["init"] = {{"mode", "auto"}, {"method", "point-labeller-start"}, {"starts", labelling.starts}};
   } else if (points) {

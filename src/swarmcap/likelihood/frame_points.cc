@@ -354,4 +354,10 @@ std::vector<TriangulatedPoint> TriangulateDetections(const FrameObservations& ob
   return out;
 }
 
+Eigen::Matrix3Xd PointPositions(const std::vector<TriangulatedPoint>& points) {
+  Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(points.size()));
+  for (size_t i = 0; i < points.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = points[i].position;
+  return m;
+}
+
 }  // namespace swarmcap

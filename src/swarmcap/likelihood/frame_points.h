@@ -53,6 +53,9 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
 std::vector<TriangulatedPoint> TriangulateDetections(const FrameObservations& obs,
                                                      const TriangulationOptions& options = {});
 
+// The points' positions as the columns of a 3 x P matrix.
+Eigen::Matrix3Xd PointPositions(const std::vector<TriangulatedPoint>& points);
+
 // Labels unlabelled 3-D points (3 x P, e.g. TriangulateDetections) as the
 // body model's markers, from the model's geometry alone: the six torso
 // markers (pelvis, hips, shoulders, neck) are rigid with the root, so

@@ -233,8 +233,7 @@ InitResult InitializeAutoOn(Tracker& tracker, const std::function<void(Tracker&)
   const BodyModel limited = ao.anatomical_limits ? model.WithLimits(AnatomicalLimits(model)) : model;
   Tracker search(limited, tracker.rig(), tracker.fps(), wide);
   set_frame(search);
-  Eigen::Matrix3Xd pts(3, static_cast<Eigen::Index>(points.size()));
-  for (size_t i = 0; i < points.size(); ++i) pts.col(static_cast<Eigen::Index>(i)) = points[i].position;
+  const Eigen::Matrix3Xd pts = PointPositions(points);
   if (ao.point_prior_weight > 0.0 && !points.empty()) search.SetPointPrior(pts, ao.point_prior_scale_m, ao.point_prior_weight);
   Eigen::VectorXd best_q;
   double best_cost = 0.0;

@@ -97,4 +97,10 @@ FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, c
   return q;
 }
 
+const char* FrameStatus(const FrameQuality& q, bool after_lost) {
+  if (q.lost) return "lost";
+  if (after_lost) return "recovered";
+  return q.unsupported.empty() ? "tracked" : "uncertain";
+}
+
 }  // namespace swarmcap

@@ -60,4 +60,9 @@ struct FrameQuality {
 FrameQuality AssessFrame(const BodyModel& model, const FrameObservations& obs, const Eigen::Matrix3Xd& markers,
                          const QualityOptions& options);
 
+// The status above of a frame of quality `q`: "lost", else "recovered"
+// when the frame before was lost (`after_lost`), else "uncertain" with an
+// unsupported limb, else "tracked".
+const char* FrameStatus(const FrameQuality& q, bool after_lost);
+
 }  // namespace swarmcap

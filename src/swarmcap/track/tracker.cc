@@ -418,10 +418,7 @@ void Tracker::SetFrame(const Detections& detections, int frame) {
   obs_.SetFrame(detections, frame);
   frame_points_ready_ = false;
   if (options_.point_prior_weight > 0.0) {
-    const std::vector<TriangulatedPoint>& pts = frame_points();
-    Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(pts.size()));
-    for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = pts[i].position;
-    SetPointPrior(m, options_.point_prior_scale_m, options_.point_prior_weight);
+    SetPointPrior(PointPositions(frame_points()), options_.point_prior_scale_m, options_.point_prior_weight);
   }
 }
 
@@ -542,12 +539,15 @@ bool Tracker::Recenter(Eigen::VectorXd* center, long* evaluations) {
 bool Tracker::ProposePointFit(FrameEstimate* est) {
   const std::vector<TriangulatedPoint>& tp = frame_points();
   if (static_cast<int>(tp.size()) < options_.recenter_min_points) return false;
-  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(tp.size()));
-  for (size_t k = 0; k < tp.size(); ++k) points.col(static_cast<Eigen::Index>(k)) = tp[k].position;
-  Eigen::VectorXd q =
-      FitPoseToPoints(model_, points, est->q, options_.recenter_iterations, options_.recenter_max_pair_m);
-  model_.ClampToLimits(&q);
+  Eigen::VectorXd q = FitPoseToPoints(model_, PointPositions(tp), est->q, options_.recenter_iterations,
+                                      options_.recenter_max_pair_m);
   if (!q.allFinite()) return false;
+  return OfferProposal(std::move(q), est);
+}
+
+bool Tracker::OfferProposal(Eigen::VectorXd q, FrameEstimate* est) {
+  SWARMCAP_CHECK(q.size() == kNumBodyParams);
+  model_.ClampToLimits(&q);
   double cost = Cost(q);
   ++est->evaluations;
   if (options_.refine) {
@@ -788,20 +788,7 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
       if (options.point_fit_proposal && !points) tracker.ProposePointFit(&est);
       if (proposals && !proposals->empty() && (*proposals)[static_cast<size_t>(f)].size() == kNumBodyParams) {
-        // The frame's proposed pose, on the frame the search left set.
-        Eigen::VectorXd q = (*proposals)[static_cast<size_t>(f)];
-        model.ClampToLimits(&q);
-        double cost = tracker.Cost(q);
-        ++est.evaluations;
-        if (options.refine) {
-          tracker.Refine(&q, &cost);
-          ++est.evaluations;
-        }
-        if (cost < kProposalRatio * est.fitness) {
-          est.q = std::move(q);
-          est.fitness = cost;
-          est.proposal_won = true;
-        }
+        tracker.OfferProposal((*proposals)[static_cast<size_t>(f)], &est);  // on the frame the search left set
       }
       tracker.ClearMotionPrior();  // not for the re-initialisation's searches
       if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {
@@ -831,12 +818,11 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
     est.noise_px = frame_noise;
     est.prior_points = tracker.options().point_prior_weight > 0.0 ? tracker.prior_points() : 0;
     est.quality = AssessFrame(model, tracker.observations(), data.markers, tracker.options().quality);
+    est.status = FrameStatus(est.quality, lost);
     if (est.quality.lost) {
-      est.status = "lost";
       if (!lost) frames_lost = 0;
       lost = true;
     } else {
-      est.status = lost ? "recovered" : (est.quality.unsupported.empty() ? "tracked" : "uncertain");
       if (lost) before_previous.resize(0);  // no velocity across a lost stretch
       lost = false;
       last_good = f;

@@ -391,6 +391,10 @@ class Tracker {
   // est->q to the frame's triangulated points replaces it when it costs
   // less than kProposalRatio x est->fitness; true then.
   bool ProposePointFit(FrameEstimate* est);
+  // A pose from elsewhere (ProposePointFit, TrackTake's proposals) on the
+  // current frame: clamped, refined when the options refine, and put in
+  // *est when it costs less than 0.9 x est->fitness; true then.
+  bool OfferProposal(Eigen::VectorXd q, FrameEstimate* est);
   // SetFrame + Recenter + Sweep(center, 1, frame) + Refine when enabled,
   // timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
