@@ -77,14 +77,20 @@ void PrintWarnings(const TakeWarnings& warnings) {
   for (const std::string& line : warnings.lines) std::fprintf(stderr, "swarmcap: warning: %s\n", line.c_str());
 }
 
-double ParseNoisePxArg(const std::string& text) {
-  if (text == "auto") return TrackerOptions::kNoiseAuto;
+double ParseAutoOrNumberArg(const std::string& text, const char* flag, double lo, double hi, double auto_value,
+                            const char* expected) {
+  if (text == "auto") return auto_value;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !(v >= 0.0 && v <= 1000.0)) {
-    throw UsageError("--noise-px must be auto or a number in [0, 1000], got '" + text + "'");
+  if (text.empty() || *end != '\0' || !(v >= lo && v <= hi)) {
+    throw UsageError(std::string(flag) + " must be " + expected + ", got '" + text + "'");
   }
   return v;
+}
+
+double ParseNoisePxArg(const std::string& text) {
+  return ParseAutoOrNumberArg(text, "--noise-px", 0.0, 1000.0, TrackerOptions::kNoiseAuto,
+                              "auto or a number in [0, 1000]");
 }
 
 void WarnAboutThreads(int threads) {

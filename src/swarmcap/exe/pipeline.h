@@ -113,6 +113,10 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
 // Prints every warning line to stderr ("swarmcap: warning: ...").
 void PrintWarnings(const TakeWarnings& warnings);
 
+// An "auto or a number" flag: "auto" gives auto_value, a number in [lo, hi]
+// itself; anything else is UsageError("FLAG must be EXPECTED, got 'TEXT'").
+double ParseAutoOrNumberArg(const std::string& text, const char* flag, double lo, double hi, double auto_value,
+                            const char* expected);
 // --noise-px: "auto" (TrackerOptions::kNoiseAuto) or a number in [0, 1000]
 // (px per image axis; 0: off). UsageError otherwise.
 double ParseNoisePxArg(const std::string& text);

@@ -330,15 +330,8 @@ void AddTrackCommand(CLI::App& app) {
     settings.label_passes = a->label_passes;
     settings.points_solver = a->points_solver;
     settings.proposals = a->proposals;
-    if (a->points_filter != "auto") {
-      char* end = nullptr;
-      settings.points_filter_hz = std::strtod(a->points_filter.c_str(), &end);
-      if (a->points_filter.empty() || *end != '\0' || !(settings.points_filter_hz >= 0.0 &&
-                                                         settings.points_filter_hz <= 1000.0)) {
-        throw UsageError("--points-filter-hz must be auto, 0 or a cut-off in (0, 1000] Hz, got '" +
-                         a->points_filter + "'");
-      }
-    }
+    settings.points_filter_hz = ParseAutoOrNumberArg(a->points_filter, "--points-filter-hz", 0.0, 1000.0, -1.0,
+                                                     "auto, 0 or a cut-off in (0, 1000] Hz");
     if (!points && points_filter_option->count() > 0) {
       throw UsageError("track: --points-filter-hz goes with --subject --input points");
     }
