@@ -26,6 +26,7 @@ struct SubjectArgs {
   std::string c3d, vsk, markerset, frames, out;
   int max_frames = 60;
   double offset_prior_mm = 50.0;
+  double extra_rms_mm = 15.0;
   bool force = false, quiet = false;
 };
 
@@ -76,6 +77,15 @@ void PrintSubject(const Subject& s) {
       std::printf("  %-10s %-11s %8.1f %8.1f %8d\n", m.label.c_str(), std::string(ModelJointName(m.joint)).c_str(),
                   m.rms_mm, m.max_mm, m.samples);
     }
+    if (!s.extra_markers.empty()) {
+      std::printf("  extra points (unlabelled trajectories that ride a segment; modelled by the labeller, never a "
+                  "label): %d\n",
+                  static_cast<int>(s.extra_markers.size()));
+      for (const SubjectMarker& m : s.extra_markers) {
+        std::printf("  %-10s %-11s %8.1f %8.1f %8d\n", EscapeForTerminal(m.label, 10).c_str(),
+                    std::string(ModelJointName(m.joint)).c_str(), m.rms_mm, m.max_mm, m.samples);
+      }
+    }
     std::printf("  bones (m):");
     for (int k = 1; k < kNumModelJoints; ++k) {
       std::printf(" %s %.3f", std::string(ModelJointName(k)).c_str(), s.BoneLength(k));
@@ -114,6 +124,11 @@ void AddSubjectCommand(CLI::App& app) {
                   "sd of each marker's offset about the marker set's (or the VSK's) value, mm, in (0, 1000]: "
                   "smaller keeps the joint centres where the marker set puts them")
       ->capture_default_str();
+  cmd->add_option("--extra-rms-mm", a->extra_rms_mm,
+                  "an unlabelled trajectory recorded in half the frames or more that keeps to one segment within "
+                  "this RMS (mm, 0..100; 0: none) becomes an extra point of the subject, which the labeller tells "
+                  "from the markers beside it")
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "subject folder to write (subject.json, subject.bvh)")->required();
   cmd->add_flag("--quiet", a->quiet, "print nothing but warnings and errors");
   AddForceFlag(cmd, &a->force);
@@ -124,6 +139,7 @@ void AddSubjectCommand(CLI::App& app) {
     SubjectCalibrationOptions options;
     options.max_frames = a->max_frames;
     options.offset_prior_m = a->offset_prior_mm / 1000.0;
+    options.extra_rms_m = a->extra_rms_mm / 1000.0;
     std::string error;
     if (!options.IsValid(&error)) throw UsageError(error);
     std::vector<std::string> inputs;

@@ -256,6 +256,8 @@ bool SubjectCalibrationOptions::IsValid(std::string* error) const {
   if (!(scale_prior > 0 && scale_prior <= 10.0)) return fail("the scale prior must be in (0, 10]");
   if (!(robust_m > 0 && robust_m <= 1.0)) return fail("the robust scale must be in (0, 1] m");
   if (max_iterations < 1 || max_iterations > 10000) return fail("iterations must be in 1..10000");
+  if (!(extra_rms_m >= 0 && extra_rms_m <= 0.1)) return fail("the extra points' RMS must be in [0, 100] mm");
+  if (!(extra_min_share > 0 && extra_min_share <= 1.0)) return fail("the extra points' share of frames must be in (0, 1]");
   return true;
 }
 
@@ -360,6 +362,57 @@ Eigen::Matrix3Xd SubjectMarkerPositions(const Subject& subject, const BodyModel&
     out.col(static_cast<Eigen::Index>(i)) = data.joint_rotation[k] * local + data.joint_origin[k];
   }
   return out;
+}
+
+// The extra points (Subject::extra_markers): each unlabelled trajectory
+// recorded in enough of the frames used, placed in every model segment's
+// frame of the solved poses; the segment where it moves least is its own
+// when it moves less than options.extra_rms_m there.
+static void FindExtraMarkers(const C3dData& data, const std::vector<C3dPointKind>& kinds, const std::vector<int>& frames,
+                      const Chain& chain, const BoneParams& bones, const std::vector<Eigen::VectorXd>& poses,
+                      const SubjectCalibrationOptions& options, Subject* subject) {
+  if (!(options.extra_rms_m > 0.0)) return;
+  const double mpu = data.MetresPerUnit();
+  const int num_frames = static_cast<int>(frames.size());
+  for (int p = 0; p < data.num_points; ++p) {
+    if (kinds[p] != C3dPointKind::kUnlabelled) continue;
+    std::vector<std::pair<int, Eigen::Vector3d>> x;  // (frame used, model axes, metres)
+    for (int fi = 0; fi < num_frames; ++fi) {
+      if (data.Missing(frames[fi], p)) continue;
+      const size_t s = data.Index(frames[fi], p);
+      x.emplace_back(fi, subject->world_from_lab *
+                             (mpu * Eigen::Vector3d(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2])));
+    }
+    if (x.size() < 3 || static_cast<double>(x.size()) < options.extra_min_share * num_frames) continue;
+    SubjectMarker best;
+    double best_rms = std::numeric_limits<double>::infinity();
+    std::vector<Eigen::Vector3d> local(x.size());
+    for (int k = 0; k < kNumModelJoints; ++k) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < x.size(); ++i) {
+        Eigen::Matrix3d r;
+        Eigen::Vector3d o;
+        JointFrame(chain, k, poses[x[i].first].data(), bones, &r, &o);
+        local[i] = r.transpose() * (x[i].second - o);
+        mean += local[i];
+      }
+      mean /= static_cast<double>(x.size());
+      double sum2 = 0.0, max2 = 0.0;
+      for (const Eigen::Vector3d& l : local) sum2 += (l - mean).squaredNorm(), max2 = std::max(max2, (l - mean).squaredNorm());
+      const double rms = std::sqrt(sum2 / static_cast<double>(x.size()));
+      if (rms < best_rms) {
+        best_rms = rms;
+        best.joint = k;
+        best.offset_m = chain.rest_rotation[k] * mean;
+        best.rms_mm = 1000.0 * rms;
+        best.max_mm = 1000.0 * std::sqrt(max2);
+      }
+    }
+    if (!(best_rms <= options.extra_rms_m)) continue;
+    best.label = data.labels[p].empty() ? fmt::format("point{}", p + 1) : StripSubjectPrefix(data.labels[p]);
+    best.samples = static_cast<int>(x.size());
+    subject->extra_markers.push_back(best);
+  }
 }
 
 Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const SubjectCalibrationOptions& options,
@@ -591,6 +644,7 @@ Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const Subjec
     subject.bone_scale[k] = subject.bone_offset[k].norm() / chain.offset[k].norm();
   }
   subject.bone_scale[0] = 1.0;
+  FindExtraMarkers(data, kinds, frames, chain, bones, poses, options, &subject);
   if (poses_out) {
     poses_out->clear();
     for (int fi = 0; fi < num_frames; ++fi) poses_out->emplace_back(data.first_frame + frames[fi], poses[fi]);
@@ -687,16 +741,20 @@ std::string SubjectToJson(const Subject& s) {
                      {"offset", {s.bone_offset[k].x(), s.bone_offset[k].y(), s.bone_offset[k].z()}}});
   }
   j["bones"] = bones;
-  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
-  for (const SubjectMarker& m : s.markers) {
-    markers.push_back({{"label", m.label},
-                       {"segment", std::string(ModelJointName(m.joint))},
-                       {"offset", {m.offset_m.x(), m.offset_m.y(), m.offset_m.z()}},
-                       {"rms_mm", m.rms_mm},
-                       {"max_mm", m.max_mm},
-                       {"samples", m.samples}});
-  }
-  j["markers"] = markers;
+  auto markers = [](const std::vector<SubjectMarker>& list) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const SubjectMarker& m : list) {
+      a.push_back({{"label", m.label},
+                   {"segment", std::string(ModelJointName(m.joint))},
+                   {"offset", {m.offset_m.x(), m.offset_m.y(), m.offset_m.z()}},
+                   {"rms_mm", m.rms_mm},
+                   {"max_mm", m.max_mm},
+                   {"samples", m.samples}});
+    }
+    return a;
+  };
+  j["markers"] = markers(s.markers);
+  j["extra_markers"] = markers(s.extra_markers);
   j["unmatched_labels"] = s.unmatched_labels;
   j["solver"] = {{"iterations", s.iterations}, {"report", s.solver_report}};
   return j.dump(2) + "\n";
@@ -778,15 +836,21 @@ Subject ParseSubjectJson(const std::string& text, const std::string& file) {
     }
   }
   if (!j.contains("markers") || !j["markers"].is_array()) throw fail("markers", "expected an array");
-  for (size_t i = 0; i < j["markers"].size(); ++i) {
-    const auto& m = j["markers"][i];
-    const std::string field = fmt::format("markers[{}]", i);
+  if (j.contains("extra_markers") && !j["extra_markers"].is_array()) throw fail("extra_markers", "expected an array");
+  const nlohmann::json none = nlohmann::json::array();
+  for (const char* key : {"markers", "extra_markers"}) {
+  const nlohmann::json& list = j.contains(key) ? j[key] : none;
+  std::vector<SubjectMarker>& into = std::string(key) == "markers" ? s.markers : s.extra_markers;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const auto& m = list[i];
+    const std::string field = fmt::format("{}[{}]", key, i);
     if (!m.is_object() || !m.contains("label") || !m["label"].is_string() || m["label"].get<std::string>().empty()) {
       throw fail(field + ".label", "expected a non-empty string");
     }
     SubjectMarker sm;
     sm.label = m["label"].get<std::string>();
-    if (s.FindMarker(sm.label) >= 0) throw fail(field + ".label", QuoteInput(sm.label) + " is given twice");
+    const bool twice = std::any_of(into.begin(), into.end(), [&](const SubjectMarker& o) { return o.label == sm.label; });
+    if (twice) throw fail(field + ".label", QuoteInput(sm.label) + " is given twice");
     if (!m.contains("segment") || !m["segment"].is_string()) throw fail(field + ".segment", "expected a string");
     sm.joint = ModelJointIndex(m["segment"].get<std::string>());
     if (sm.joint < 0) throw fail(field + ".segment", QuoteInput(m["segment"].get<std::string>()) + " is not a model joint");
@@ -797,7 +861,8 @@ Subject ParseSubjectJson(const std::string& text, const std::string& file) {
     if (m.contains("rms_mm")) sm.rms_mm = number(m["rms_mm"], field + ".rms_mm", 0, 1e9);
     if (m.contains("max_mm")) sm.max_mm = number(m["max_mm"], field + ".max_mm", 0, 1e9);
     if (m.contains("samples")) sm.samples = static_cast<int>(number(m["samples"], field + ".samples", 0, 1e9));
-    s.markers.push_back(sm);
+    into.push_back(sm);
+  }
   }
   if (s.markers.empty()) throw fail("markers", "a subject needs at least one marker");
   if (j.contains("unmatched_labels") && j["unmatched_labels"].is_array()) {

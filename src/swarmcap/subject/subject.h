@@ -50,6 +50,11 @@ struct SubjectCalibrationOptions {
   double scale_prior = 0.25;      // sd of a bone scale about 1
   double robust_m = 0.01;         // Huber scale of the marker residuals
   int max_iterations = 200;
+  // Extra points (Subject::extra_markers): an unlabelled trajectory recorded
+  // in at least this share of the frames used that keeps to one segment
+  // within extra_rms_m (RMS); extra_rms_m = 0: none are looked for.
+  double extra_rms_m = 0.015;
+  double extra_min_share = 0.5;
   bool IsValid(std::string* error) const;
 };
 
@@ -79,6 +84,13 @@ struct Subject {
   // the built-in bone times bone_scale.
   std::array<Eigen::Vector3d, kNumModelJoints> bone_offset{};
   std::vector<SubjectMarker> markers;
+  // Points that ride the subject beside its markers: unlabelled
+  // trajectories of the calibration frames that keep to one segment (a
+  // second marker set, cluster or medial markers the marker set does not
+  // name, a marker the system reconstructs twice). They are never a label:
+  // the labeller (label_points.h) models them so that it does not take them
+  // for the markers beside them. label = the trajectory's label in the file.
+  std::vector<SubjectMarker> extra_markers;
   std::vector<std::string> unmatched_labels;  // labelled trajectories the marker set does not name
   double rms_mm = 0.0;                        // over every marker sample used
   int iterations = 0;

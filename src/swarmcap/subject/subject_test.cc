@@ -168,6 +168,76 @@ TEST(SubjectTest, RecoversBonesAndMarkersOfASyntheticSubject) {
   EXPECT_LT(s.markers[3].samples, s.markers[0].samples);
 }
 
+// Unlabelled trajectories beside the labelled ones: one riding the left
+// shank (an extra point of the subject), one moving on its own, one on the
+// shank but recorded in too few frames.
+TEST(SubjectTest, FindsTheUnlabelledPointsThatRideASegment) {
+  const MarkerSet set = BuiltinMarkerSet("plug-in-gait");
+  const Subject truth = TrueSubject(set, 4);
+  C3dData rec = Record(truth, 120, false);
+  Subject with_extra = truth;
+  SubjectMarker shank;
+  shank.label = "shank";
+  shank.joint = kLKneeJoint;
+  shank.offset_m = Eigen::Vector3d(0.06, -0.12, 0.05);
+  with_extra.markers.push_back(shank);
+  const BodyModel model = SubjectBodyModel(truth);
+  C3dData out = rec;
+  out.num_points += 3;
+  out.labels.insert(out.labels.end(), {"*101", "*102", "*103"});
+  out.descriptions.resize(out.num_points);
+  out.AllocateSamples();
+  Eigen::Matrix3d world_from_lab;
+  world_from_lab << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  for (int f = 0; f < out.num_frames; ++f) {
+    for (int p = 0; p < rec.num_points; ++p) {
+      for (int i = 0; i < 3; ++i) out.xyz[3 * out.Index(f, p) + i] = rec.xyz[3 * rec.Index(f, p) + i];
+      out.residual[out.Index(f, p)] = rec.residual[rec.Index(f, p)];
+    }
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(with_extra, model, MotionPose(f / 100.0, 0));
+    const Eigen::Vector3d rides = x.col(x.cols() - 1);
+    const Eigen::Vector3d own = x.col(0) + Eigen::Vector3d(0.3 * std::sin(0.2 * f), 0.2, 0.3 * std::cos(0.13 * f));
+    const Eigen::Vector3d at[3] = {rides, own, rides + Eigen::Vector3d(0.0, 0.03, 0.0)};
+    for (int k = 0; k < 3; ++k) {
+      if (k == 2 && f % 3 != 0) continue;  // a third of the frames
+      const int p = rec.num_points + k;
+      const Eigen::Vector3d lab = 1000.0 * (world_from_lab.transpose() * at[k]);
+      for (int i = 0; i < 3; ++i) out.xyz[3 * out.Index(f, p) + i] = static_cast<float>(lab[i]);
+      out.residual[out.Index(f, p)] = 0.5f;
+    }
+  }
+  SubjectCalibrationOptions o;
+  o.scale_prior = 1.0;
+  const Subject s = CalibrateSubject(out, set, o);
+  ASSERT_EQ(s.markers.size(), truth.markers.size());
+  ASSERT_EQ(s.extra_markers.size(), 1u);
+  const SubjectMarker& e = s.extra_markers[0];
+  EXPECT_EQ(e.label, "*101");
+  EXPECT_EQ(e.joint, kLKneeJoint);
+  EXPECT_LT(e.rms_mm, 2.0);
+  EXPECT_EQ(e.samples, s.frames_used);
+  // Where the calibrated model puts it is where it was recorded.
+  const BodyModel calibrated = SubjectBodyModel(s);
+  Subject as_marker = s;
+  as_marker.markers = {e};
+  for (int f : {0, 50, 100}) {
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(truth, model, MotionPose(f / 100.0, 0));
+    Eigen::VectorXd q = MotionPose(f / 100.0, 0);
+    FitSubjectPose(s, x, &q);
+    const Eigen::Matrix3Xd xe = SubjectMarkerPositions(as_marker, calibrated, q);
+    const Eigen::Matrix3Xd want = SubjectMarkerPositions(with_extra, model, MotionPose(f / 100.0, 0));
+    EXPECT_LT(1000.0 * (xe.col(0) - want.col(want.cols() - 1)).norm(), 5.0) << f;
+  }
+  // The subject file keeps them; none are looked for with extra_rms_m = 0.
+  const Subject r = ParseSubjectJson(SubjectToJson(s), "subject.json");
+  ASSERT_EQ(r.extra_markers.size(), 1u);
+  EXPECT_EQ(r.extra_markers[0].label, "*101");
+  EXPECT_EQ(r.extra_markers[0].joint, kLKneeJoint);
+  EXPECT_LT((r.extra_markers[0].offset_m - e.offset_m).norm(), 1e-12);
+  o.extra_rms_m = 0.0;
+  EXPECT_TRUE(CalibrateSubject(out, set, o).extra_markers.empty());
+}
+
 TEST(SubjectTest, PicksTheMarkerSetThatNamesTheLabels) {
   const Subject truth = TrueSubject(BuiltinMarkerSet("cmu41"), 1);
   const C3dData rec = Record(truth, 5, false);
@@ -232,6 +302,11 @@ TEST(SubjectTest, BadJsonNamesTheField) {
   EXPECT_NE(error_of(bad).find("format"), std::string::npos);
   EXPECT_NE(error_of("[1, 2]").find("s.json"), std::string::npos);
   EXPECT_NE(error_of("{").find("s.json"), std::string::npos);
+  // An extra point is checked as a marker is.
+  bad = good;
+  bad.replace(bad.find("\"extra_markers\": []"), 19,
+              "\"extra_markers\": [{\"label\": \"*1\", \"segment\": \"tail\", \"offset\": [0, 0, 0]}]");
+  EXPECT_NE(error_of(bad).find("extra_markers[0].segment"), std::string::npos) << error_of(bad);
 }
 
 // The shared real recordings: every one calibrates from its first 2 s to a
