@@ -283,6 +283,7 @@ void AddLabelCommand(CLI::App& app) {
     PointLabelOptions options;
     options.gate_m = a->gate_mm / 1000.0;
     options.min_gate_m = std::min(options.min_gate_m, options.gate_m);
+    options.fps = in.rate_hz;
     const auto t0 = std::chrono::steady_clock::now();
     const PointLabelling result = LabelPoints(subject, world, options);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -376,6 +377,7 @@ void AddLabelCommand(CLI::App& app) {
                     {"seed", a->perturb.seed}};
     }
     j["starts"] = result.starts;
+    j["extra_markers"] = result.extra_markers;
     j["noise_estimate_mm"] = result.noise_mm;
     j["mean_fit_rms_mm"] = rms_n ? rms_sum / rms_n : 0.0;
     j["ms_per_frame"] = n ? ms / n : 0.0;
@@ -411,10 +413,13 @@ void AddLabelCommand(CLI::App& app) {
     }
     if (!a->quiet) {
       std::printf("labelled %d frames (%ld points: %ld labelled, %ld left unlabelled): %.2f ms per frame tracking, "
-                  "%.2f s in %d start%s, mean fit %.1f mm\n",
+                  "%.2f s in %d start%s, mean fit %.1f mm%s\n",
                   n, labelled + unlabelled, labelled, unlabelled,
                   n ? (ms - 1000.0 * result.start_seconds) / n : 0.0, result.start_seconds, result.starts,
-                  result.starts == 1 ? "" : "s", rms_n ? rms_sum / rms_n : 0.0);
+                  result.starts == 1 ? "" : "s", rms_n ? rms_sum / rms_n : 0.0,
+                  result.extra_markers > 0
+                      ? fmt::format(" ({} extra points of the subject modelled, never labelled)", result.extra_markers).c_str()
+                      : "");
       if (in.has_truth) {
         std::printf("against %s: precision %.4f recall %.4f F1 %.4f\n", in.truth_from.c_str(), score.precision(),
                     score.recall(), score.f1());

@@ -312,10 +312,8 @@ double ResolveFilterHz(double filter_hz, double noise_mm) {
 std::vector<Eigen::Matrix3Xd> FilterTrajectories(const std::vector<Eigen::Matrix3Xd>& targets, double fps,
                                                  double cutoff_hz) {
   if (!(cutoff_hz > 0.0) || targets.empty()) return targets;
-  const double sd = fps / (2.0 * std::numbers::pi * cutoff_hz);
-  const int half = static_cast<int>(std::ceil(3.0 * sd));
-  std::vector<double> w(static_cast<size_t>(2 * half + 1));
-  for (int k = -half; k <= half; ++k) w[static_cast<size_t>(k + half)] = std::exp(-0.5 * (k / sd) * (k / sd));
+  const std::vector<double> w = GaussianLowPassTaps(fps, cutoff_hz);
+  const int half = static_cast<int>(w.size()) / 2;
   const int n = static_cast<int>(targets.size());
   std::vector<Eigen::Matrix3Xd> out = targets;
   for (int f = 0; f < n; ++f) {
@@ -351,7 +349,9 @@ std::vector<Eigen::VectorXd> LabelledPoses(const Subject& subject, const Take& t
   for (size_t f = 0; f < take.points.size(); ++f) {
     for (Eigen::Index k = 0; k < take.points[f].cols(); ++k) points[f].push_back(take.points[f].col(k));
   }
-  *labelling = LabelPoints(subject, points);
+  PointLabelOptions label_options;
+  label_options.fps = take.info.fps;
+  *labelling = LabelPoints(subject, points, label_options);
   SWARMCAP_CHECK(static_cast<int>(labelling->poses.size()) == n);
   // The labelled points of every frame as the fit's targets, filtered.
   std::vector<Eigen::Matrix3Xd> targets(static_cast<size_t>(n), MarkerTrack::AbsentFrame(model.num_markers()));
@@ -600,6 +600,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
          "own trajectories and the model, one-to-one; each frame's pose is its fit to the labelled points"},
         {"starts", labelling.starts},
         {"start_s", labelling.start_seconds},
+        {"extra_markers", labelling.extra_markers},
         {"noise_estimate_mm", labelling.noise_mm},
         {"polish_prior_m_per_rad", PolishPriorWeight(labelling.noise_mm)},
         {"filter_hz", filter_hz}};

@@ -167,8 +167,8 @@ class SubjectKinematics {
 };
 
 // Gated one-to-one assignment of `markers` (their predictions and gates)
-// to the points not yet taken: Hungarian over squared distances, each
-// marker's 'none' at its gate squared. Writes point_of_marker and taken.
+// to the points not yet taken: Hungarian over each squared distance over
+// its marker's squared gate, 'none' at 1. Writes point_of_marker and taken.
 void AssignGated(const std::vector<int>& markers, const Eigen::Matrix3Xd& predicted, const std::vector<double>& gate,
                  const std::vector<Eigen::Vector3d>& pts, std::vector<int>* point_of_marker,
                  std::vector<char>* taken) {
@@ -194,9 +194,9 @@ void AssignGated(const std::vector<int>& markers, const Eigen::Matrix3Xd& predic
     double* row = cost.data() + static_cast<size_t>(r) * cols;
     for (size_t c = 0; c < cand.size(); ++c) {
       const double d2 = (predicted.col(m) - pts[cand[c]]).squaredNorm();
-      row[c] = d2 <= none ? d2 : 2.0 * none + 1.0;
+      row[c] = d2 <= none ? d2 / none : 3.0;
     }
-    for (int c = static_cast<int>(cand.size()); c < cols; ++c) row[c] = none;
+    for (int c = static_cast<int>(cand.size()); c < cols; ++c) row[c] = 1.0;
   }
   const std::vector<int> col = AssignMinCost(cost, rows, cols);
   for (int r = 0; r < rows; ++r) {
@@ -586,6 +586,93 @@ void KeepOlderTracks(const std::vector<std::vector<Eigen::Vector3d>>& points, do
   }
 }
 
+namespace {
+
+// The labels of every frame again, from the whole take (noisy points: a
+// frame's own fit moves with its noise, and with it the prediction of its
+// next frame): each frame's pose fitted to its labelled points, the
+// fitted markers low-passed over time (6 Hz), each marker's residual from
+// them low-passed harder (1 Hz: the soft tissue's slow slide; held within
+// bias_limit), and every frame assigned again (one optimal one-to-one
+// assignment, gate_m) to the smoothed markers plus their residuals; a
+// marker left out keeps its point if that is still free. out->poses become
+// the fits.
+void RelabelFromSmoothedFits(SubjectKinematics& kin, const std::vector<std::vector<Eigen::Vector3d>>& points,
+                             double fps, const std::vector<double>& bias_limit, double prior_w, double huber_m,
+                             double gate_m, PointLabelling* out) {
+  constexpr double kMarkerHz = 6.0, kResidualHz = 1.0;
+  const int num_frames = static_cast<int>(points.size());
+  const int num_markers = kin.num_markers();
+  const std::vector<double> wx = GaussianLowPassTaps(fps, kMarkerHz), wr = GaussianLowPassTaps(fps, kResidualHz);
+  const int hx = static_cast<int>(wx.size()) / 2, hr = static_cast<int>(wr.size()) / 2;
+  std::vector<Eigen::Matrix3Xd> fit(num_frames), residual(num_frames);
+  for (int f = 0; f < num_frames; ++f) {
+    std::vector<int> pom(num_markers, -1);
+    const std::vector<int>& l = out->labels[f];
+    for (size_t p = 0; p < l.size(); ++p) {
+      if (l[p] >= 0) pom[l[p]] = static_cast<int>(p);
+    }
+    Eigen::VectorXd q = out->poses[f];
+    kin.Fit(Targets(pom, points[f], nullptr), out->poses[f], prior_w, huber_m, 10, &q);
+    out->poses[f] = q;
+    kin.Positions(q, &fit[f]);
+    residual[f].setConstant(3, num_markers, kNaN);
+    for (int m = 0; m < num_markers; ++m) {
+      if (pom[m] >= 0) residual[f].col(m) = points[f][pom[m]] - fit[f].col(m);
+    }
+  }
+  std::vector<int> all(num_markers);
+  for (int m = 0; m < num_markers; ++m) all[m] = m;
+  const std::vector<double> gate(num_markers, gate_m);
+  for (int f = 0; f < num_frames; ++f) {
+    Eigen::Matrix3Xd predicted = Eigen::Matrix3Xd::Zero(3, num_markers);
+    double total = 0.0;
+    for (int k = -hx; k <= hx; ++k) {
+      if (f + k < 0 || f + k >= num_frames) continue;
+      predicted += wx[k + hx] * fit[f + k];
+      total += wx[k + hx];
+    }
+    predicted /= total;
+    for (int m = 0; m < num_markers; ++m) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double t = 0.0;
+      for (int k = -hr; k <= hr; ++k) {
+        if (f + k < 0 || f + k >= num_frames || !residual[f + k].col(m).allFinite()) continue;
+        sum += wr[k + hr] * residual[f + k].col(m);
+        t += wr[k + hr];
+      }
+      if (t <= 0.0) continue;
+      Eigen::Vector3d bias = sum / t;
+      if (bias.norm() > bias_limit[m]) bias *= bias_limit[m] / bias.norm();
+      predicted.col(m) += bias;
+    }
+    std::vector<int> pom(num_markers, -1);
+    std::vector<char> taken(points[f].size(), 0);
+    AssignGated(all, predicted, gate, points[f], &pom, &taken);
+    // A marker this assignment leaves out keeps the point it had, when no
+    // other marker took it (the smoothing lags a fast limb at its turns).
+    std::vector<int>& l = out->labels[f];
+    for (size_t p = 0; p < l.size(); ++p) {
+      if (l[p] >= 0 && pom[l[p]] < 0 && !taken[p]) pom[l[p]] = static_cast<int>(p), taken[p] = 1;
+    }
+    l.assign(points[f].size(), -1);
+    for (int m = 0; m < num_markers; ++m) {
+      if (pom[m] >= 0) l[pom[m]] = m;
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz) {
+  SWARMCAP_CHECK(fps > 0.0 && cutoff_hz > 0.0);
+  const double sd = fps / (2.0 * std::numbers::pi * cutoff_hz);
+  const int half = static_cast<int>(std::ceil(3.0 * sd));
+  std::vector<double> w(static_cast<size_t>(2 * half + 1));
+  for (int k = -half; k <= half; ++k) w[static_cast<size_t>(k + half)] = std::exp(-0.5 * (k / sd) * (k / sd));
+  return w;
+}
+
 bool PointLabelOptions::IsValid(std::string* error) const {
   auto fail = [&](const char* m) {
     if (error) *error = m;
@@ -600,11 +687,15 @@ bool PointLabelOptions::IsValid(std::string* error) const {
   return true;
 }
 
-PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector<Eigen::Vector3d>>& points,
+PointLabelling LabelPoints(const Subject& named, const std::vector<std::vector<Eigen::Vector3d>>& points,
                            const PointLabelOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw UsageError(error);
-  SWARMCAP_CHECK(!subject.markers.empty());
+  SWARMCAP_CHECK(!named.markers.empty());
+  // The extra points are labelled as markers and given no label at the end.
+  Subject subject = named;
+  const int num_named = static_cast<int>(named.markers.size());
+  subject.markers.insert(subject.markers.end(), named.extra_markers.begin(), named.extra_markers.end());
   SubjectKinematics kin(subject);
   const int num_markers = kin.num_markers();
   std::vector<int> joint_of_marker(num_markers);
@@ -626,6 +717,12 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
                                           // 2 x its calibration maximum + 5 mm
   constexpr int kLostFrames = 10;         // frames with under a third of the markers: lost
   constexpr int kRestartEvery = 25;       // at most one restart per this many frames
+  constexpr double kPairRate = 0.5;       // a segment pair's distance follows the last frames (skin slides:
+                                          // the walk's RTHI-RKNE goes 230-250 mm; 0.05 lagged and dropped
+                                          // RTHI for 19 frames)
+  constexpr double kRelabelNoiseM = 0.001;  // noisier points are labelled again from the smoothed fits
+  constexpr double kRelabelSigmas = 3.0;    // their gate: this x the noise (3-D)
+  constexpr int kRelabelPasses = 2;
   const double prior_w = options.prior_rad > 0 ? 0.01 / options.prior_rad : 0.0;
 
   std::vector<MarkerState> st(num_markers);
@@ -699,7 +796,7 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
     for (Pair& pr : pairs) {
       if (pom[pr.a] < 0 || pom[pr.b] < 0) continue;
       const double d = (pts[pom[pr.a]] - pts[pom[pr.b]]).norm();
-      pr.mean_m = pr.seen ? pr.mean_m + 0.05 * (d - pr.mean_m) : d;
+      pr.mean_m = pr.seen ? pr.mean_m + kPairRate * (d - pr.mean_m) : d;
       pr.seen = true;
     }
   };
@@ -751,7 +848,9 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
         for (int m = 0; m < num_markers; ++m) {
           MarkerState& s = st[m];
           const Eigen::Vector3d model = x_pred.col(m) + s.bias;
-          const double gap = std::max(0, i - s.last_frame - 1);
+          // An extra point's model does not loosen over its gaps: it is
+          // there to claim its own point, not to be found again.
+          const double gap = m >= num_named ? 0.0 : std::max(0, i - s.last_frame - 1);
           const double var_model = s.var_model + gap * kGapGrowthM * kGapGrowthM;
           has_traj[m] = s.last_frame == i - 1;
           double var = var_model;
@@ -787,19 +886,18 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
           }
           if (!dropped) break;
         }
-        // 4. The markers without a point, from the refitted pose.
-        std::vector<int> rest;
+        // 4. Every marker again, from the refitted pose.
+        const std::vector<int> before = pom;
         for (int m = 0; m < num_markers; ++m) {
-          if (pom[m] >= 0) continue;
           const MarkerState& s = st[m];
-          const double gap = std::max(0, i - s.last_frame - 1);
+          const double gap = m >= num_named ? 0.0 : std::max(0, i - s.last_frame - 1);
           const double var = s.var_model + gap * kGapGrowthM * kGapGrowthM;
           predicted.col(m) = x_fit.col(m) + s.bias;
           gate[m] = std::clamp(kGateSigmas * std::sqrt(var), noise_floor, max_gate);
-          rest.push_back(m);
         }
-        const std::vector<int> before = pom;
-        AssignGated(rest, predicted, gate, pts, &pom, &taken);
+        std::fill(pom.begin(), pom.end(), -1);
+        std::fill(taken.begin(), taken.end(), 0);
+        AssignGated(all, predicted, gate, pts, &pom, &taken);
         drop_rigid_breakers(pts, &pom, &taken);
         if (pom != before) {
           std::vector<Eigen::Vector3d> bias(num_markers);
@@ -891,8 +989,23 @@ PointLabelling LabelPoints(const Subject& subject, const std::vector<std::vector
       --out.starts;  // the same start
     }
   }
+  // 6. Noisy points: every frame labelled again from the smoothed fits.
+  if (options.fps > 0 && std::sqrt(noise_var) > kRelabelNoiseM) {
+    const double gate_m = std::max(options.min_gate_m, kRelabelSigmas * std::sqrt(3.0 * noise_var));
+    for (int pass = 0; pass < kRelabelPasses; ++pass) {
+      RelabelFromSmoothedFits(kin, points, options.fps, bias_limit, prior_w, kHuberM, gate_m, &out);
+    }
+  }
   out.noise_mm = 1000.0 * std::sqrt(noise_var);
-  // Duplicates: only where the noise lets the points be linked frame to
+  out.extra_markers = num_markers - num_named;
+  for (std::vector<int>& l : out.labels) {
+    for (int& m : l) {
+      if (m >= num_named) m = -1;
+    }
+  }
+  // Duplicates (after the extra points lost their labels: the walk's second
+  // heel point is one of them, and the rule gives the heel back to the
+  // older track): only where the noise lets the points be linked frame to
   // frame far more tightly than the duplicates lie apart (on the noisy
   // takes, 10 mm, the links go wrong and the rule cost up to 0.001 F1).
   constexpr double kLinkM = 0.015, kDuplicateM = 0.03;

@@ -18,16 +18,25 @@
 //     marker), and the gate is 3.5 x the fused innovation's RMS, at least
 //     `min_gate_m` and the noise floor, at most `gate_m`.
 //  2. One globally optimal one-to-one assignment (Hungarian) of markers to
-//     points on squared distance, every marker with a 'none' at its gate's
-//     cost, every point free to stay a ghost.
+//     points on squared distance over the marker's squared gate, 'none' at
+//     1 (so a marker whose gate has grown over a gap does not outbid a
+//     tight one for its point), every point free to stay a ghost.
 //  3. The pose is fitted to the assigned points (Gauss-Newton, Huber, held to
 //     the prediction); a marker whose point lies beyond its gate from the
 //     refitted model (the segment's other markers disagree: a ghost breaking
 //     the segment's rigidity) loses it, and the pose is refitted.
-//  4. The markers left without a point (gaps, re-acquisition after a gap)
-//     are assigned again among the free points from the refitted pose.
+//  4. Every marker is assigned again, from the refitted pose (a marker the
+//     prediction put on a ghost beside its point is set right, and the
+//     markers without a point re-acquire theirs after a gap).
 //  5. Residuals, innovations and the noise estimate (robust, from the
 //     second differences of the labelled trajectories) are updated.
+//  6. Noisy points (noise estimate above 1 mm, options.fps given): every
+//     frame is labelled again, twice, from the whole take's smoothed fits
+//     (RelabelFromSmoothedFits in the .cc).
+// The subject's extra points (Subject::extra_markers: unlabelled points
+// that ride a segment) are labelled as markers throughout and given no
+// label at the end: a ghost that rides beside a marker is then taken by
+// its own model, not by the marker.
 // Lost (fewer than a third of the markers labelled for 10 frames): start
 // again. Last, over the whole take: a marker whose label leaves its point's
 // track for a younger duplicate beside it is given back the older track
@@ -51,6 +60,7 @@ struct PointLabelOptions {
   int yaw_hypotheses = 12;    // start
   int start_candidates = 8;   // frames of the first 2 s tried as the start (the best fit starts)
   double prior_rad = 0.1;     // each frame's pose held to its prediction with this sd (0: not)
+  double fps = 0.0;           // the points' rate: noisy points are relabelled from the smoothed poses (0: not)
   bool IsValid(std::string* error) const;
 };
 
@@ -61,6 +71,7 @@ struct PointLabelling {
   std::vector<double> rms_mm;          // fit residual of the taken points, per frame (NaN: none)
   std::vector<char> started;           // 1: the frame was a (re)start
   double noise_mm = 0.0;               // the final noise estimate (per axis)
+  int extra_markers = 0;               // the subject's extra points the labeller modelled (never a label)
   int starts = 0;
   double start_seconds = 0.0;          // time spent in starts (the rest is tracking)
 };
@@ -107,6 +118,11 @@ void PerturbPoints(const PointPerturbation& options, int num_markers, std::vecto
 // (4 sqrt(3) sigma < 7.5 mm).
 void KeepOlderTracks(const std::vector<std::vector<Eigen::Vector3d>>& points, double link_m, double duplicate_m,
                      std::vector<std::vector<int>>* labels);
+
+// Taps of a Gaussian low-pass at cutoff_hz for samples at fps: sd = fps /
+// (2 pi cutoff_hz) samples (its gain at cutoff_hz is e^-1/2 = 0.61), taps
+// to 3 sd either side: w[k + half] for k = -half..half.
+std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz);
 
 // Minimum-cost assignment of each row to a distinct column (rows <= cols),
 // cost[r * cols + c]. Returns the column of every row. (Hungarian method

@@ -67,6 +67,55 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
   EXPECT_GT(score.f1(), 0.999) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
 }
 
+// An extra point of the subject (an unlabelled marker riding the left
+// shank 2 cm from LTIB) is in every frame: the labeller models it, never
+// gives it a label, and labels the markers as well as without it.
+TEST(LabelPointsTest, AnExtraPointIsModelledAndNeverLabelled) {
+  Subject subject = SubjectFromMarkerSet(BuiltinMarkerSet("plug-in-gait"), "builtin");
+  const int ltib = subject.FindMarker("LTIB");
+  ASSERT_GE(ltib, 0);
+  SubjectMarker extra = subject.markers[ltib];
+  extra.label = "*7";
+  extra.offset_m += Eigen::Vector3d(0.0, 0.015, 0.012);
+  subject.extra_markers.push_back(extra);
+  Subject with_extra = subject;
+  with_extra.markers.push_back(extra);
+  const BodyModel model = SubjectBodyModel(subject);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::vector<std::vector<Eigen::Vector3d>> points;
+  std::vector<std::vector<int>> truth;
+  for (int f = 0; f < 60; ++f) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
+    q[0] = 0.5 + 0.01 * f;
+    q[1] = 1.0;
+    q[3] = 0.6;
+    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.35 * std::sin(0.08 * f + p);
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(with_extra, model, q);
+    std::vector<std::pair<Eigen::Vector3d, int>> cloud;
+    for (int m = 0; m < x.cols(); ++m) {
+      const bool is_extra = m == x.cols() - 1;
+      cloud.emplace_back(x.col(m) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)), is_extra ? -1 : m);
+    }
+    std::shuffle(cloud.begin(), cloud.end(), rng);
+    points.emplace_back();
+    truth.emplace_back();
+    for (const auto& [p, m] : cloud) {
+      points.back().push_back(p);
+      truth.back().push_back(m);
+    }
+  }
+  const PointLabelling result = LabelPoints(subject, points);
+  EXPECT_EQ(result.extra_markers, 1);
+  for (const std::vector<int>& l : result.labels) {
+    for (int m : l) {
+      EXPECT_LT(m, static_cast<int>(subject.markers.size()));
+    }
+  }
+  const LabelScore score = ScoreLabels(result.labels, truth);
+  EXPECT_GT(score.f1(), 0.999) << score.true_positives << " " << score.false_positives << " " << score.false_negatives;
+}
+
 // Two markers moving; at frame 4 a second point appears 6 mm from marker 0
 // and the labels jump to it: the older track gets the label back, for as
 // long as it goes on. A far point, or an older track that ends, is left.
@@ -87,7 +136,9 @@ TEST(LabelPointsTest, KeepOlderTracksGivesTheLabelBackToTheOlderTrack) {
   for (int f = 0; f < 10; ++f) {
     EXPECT_EQ(fixed[f][0], 1) << f;
     EXPECT_EQ(fixed[f][1], 0) << f;
-    if (f >= 4) EXPECT_EQ(fixed[f][2], -1) << f;
+    if (f >= 4) {
+      EXPECT_EQ(fixed[f][2], -1) << f;
+    }
   }
   // Farther than duplicate_m: two markers' business, left as it is.
   fixed = labels;
@@ -134,15 +185,16 @@ void RecordingPoints(const C3dData& data, const Subject& subject, int num_frames
   }
 }
 
-// The shared squat (53 markers, real gaps up to 206 frames) and CMU punch
-// (41 markers), subject calibrated from the first 2 s, the first 600
-// frames labelled: clean, and with DR 0.9, FP 20 %, 10 mm noise on top
-// (issue 11's goals: 0.995 and 0.98; the walk, whose 42 extra points ride
-// 6 cm from the markers, rigid with their segments, is not there yet).
-TEST(LabelPointsTest, SharedSquatAndPunch) {
+// The shared squat (53 markers, real gaps up to 206 frames), CMU punch (41
+// markers) and Plug-in Gait walk (39 markers and 42 unlabelled points,
+// most of them riding a segment: the subject's extra points), subject
+// calibrated from the first 2 s, the first 600 frames labelled: clean, and
+// with DR 0.9, FP 20 %, 10 mm noise on top (issue 11's goals on the takes
+// after the first 2 s: 0.995 and 0.98).
+TEST(LabelPointsTest, SharedRecordings) {
   const std::string dir = testing::SharedMarkersDir();
   if (dir.empty()) GTEST_SKIP() << "../shared/data/markers not found (set SWARMCAP_MARKERS_DIR)";
-  for (const char* name : {"nimble_squat.c3d", "cmu_s02_punch_t05.c3d"}) {
+  for (const char* name : {"nimble_squat.c3d", "cmu_s02_punch_t05.c3d", "pycgm_walk_movement_trial.c3d"}) {
     const C3dData data = ReadC3d(dir + "/" + name);
     const Subject subject = CalibrateSubject(data, BestBuiltinMarkerSet(data), {});
     std::vector<std::vector<Eigen::Vector3d>> points;
@@ -155,10 +207,14 @@ TEST(LabelPointsTest, SharedSquatAndPunch) {
     noisy.false_positives_pct = 20.0;
     noisy.noise_mm = 10.0;
     PerturbPoints(noisy, static_cast<int>(subject.markers.size()), &points, &truth);
-    const LabelScore score = ScoreLabels(LabelPoints(subject, points).labels, truth);
-    // The punch reaches 0.998 on its whole take; the squat 0.95 (its hand and
-    // foot markers sit 3-5 cm apart).
-    EXPECT_GT(score.f1(), std::string(name) == "nimble_squat.c3d" ? 0.90 : 0.98)
+    PointLabelOptions at_rate;
+    at_rate.fps = data.rate_hz;  // as swarmcap label: the noisy points labelled again from the smoothed fits
+    const LabelScore score = ScoreLabels(LabelPoints(subject, points, at_rate).labels, truth);
+    // Measured 0.9593 (squat: its hand and foot markers sit 3-5 cm apart),
+    // 0.9908 (punch), 0.9676 (walk: its extra points 2-9 cm from the
+    // markers, modelled since 2026-12-22; 0.66 before).
+    const std::string n = name;
+    EXPECT_GT(score.f1(), n == "nimble_squat.c3d" ? 0.95 : n == "cmu_s02_punch_t05.c3d" ? 0.98 : 0.96)
         << name << ": precision " << score.precision() << " recall " << score.recall();
   }
 }
