@@ -364,28 +364,32 @@ Eigen::Matrix3Xd SubjectMarkerPositions(const Subject& subject, const BodyModel&
   return out;
 }
 
+namespace {
+
 // The extra points (Subject::extra_markers): each unlabelled trajectory
 // recorded in enough of the frames used, placed in every model segment's
 // frame of the solved poses; the segment where it moves least is its own
-// when it moves less than options.extra_rms_m there.
-static void FindExtraMarkers(const C3dData& data, const std::vector<C3dPointKind>& kinds, const std::vector<int>& frames,
+// when it moves less than options.extra_rms_m there. At most kMaxMarkers,
+// the steadiest.
+void FindExtraMarkers(const C3dData& data, const std::vector<C3dPointKind>& kinds, const std::vector<int>& frames,
                       const Chain& chain, const BoneParams& bones, const std::vector<Eigen::VectorXd>& poses,
                       const SubjectCalibrationOptions& options, Subject* subject) {
   if (!(options.extra_rms_m > 0.0)) return;
   const double mpu = data.MetresPerUnit();
   const int num_frames = static_cast<int>(frames.size());
+  std::vector<SubjectMarker> found;
   for (int p = 0; p < data.num_points; ++p) {
     if (kinds[p] != C3dPointKind::kUnlabelled) continue;
     std::vector<std::pair<int, Eigen::Vector3d>> x;  // (frame used, model axes, metres)
     for (int fi = 0; fi < num_frames; ++fi) {
       if (data.Missing(frames[fi], p)) continue;
       const size_t s = data.Index(frames[fi], p);
-      x.emplace_back(fi, subject->world_from_lab *
-                             (mpu * Eigen::Vector3d(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2])));
+      const Eigen::Vector3d lab(data.xyz[3 * s], data.xyz[3 * s + 1], data.xyz[3 * s + 2]);
+      x.emplace_back(fi, subject->world_from_lab * (mpu * lab));
     }
     if (x.size() < 3 || static_cast<double>(x.size()) < options.extra_min_share * num_frames) continue;
     SubjectMarker best;
-    double best_rms = std::numeric_limits<double>::infinity();
+    best.rms_mm = std::numeric_limits<double>::infinity();
     std::vector<Eigen::Vector3d> local(x.size());
     for (int k = 0; k < kNumModelJoints; ++k) {
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -398,22 +402,32 @@ static void FindExtraMarkers(const C3dData& data, const std::vector<C3dPointKind
       }
       mean /= static_cast<double>(x.size());
       double sum2 = 0.0, max2 = 0.0;
-      for (const Eigen::Vector3d& l : local) sum2 += (l - mean).squaredNorm(), max2 = std::max(max2, (l - mean).squaredNorm());
-      const double rms = std::sqrt(sum2 / static_cast<double>(x.size()));
-      if (rms < best_rms) {
-        best_rms = rms;
+      for (const Eigen::Vector3d& l : local) {
+        sum2 += (l - mean).squaredNorm();
+        max2 = std::max(max2, (l - mean).squaredNorm());
+      }
+      const double rms_mm = 1000.0 * std::sqrt(sum2 / static_cast<double>(x.size()));
+      if (rms_mm < best.rms_mm) {
         best.joint = k;
         best.offset_m = chain.rest_rotation[k] * mean;
-        best.rms_mm = 1000.0 * rms;
+        best.rms_mm = rms_mm;
         best.max_mm = 1000.0 * std::sqrt(max2);
       }
     }
-    if (!(best_rms <= options.extra_rms_m)) continue;
+    if (!(best.rms_mm <= 1000.0 * options.extra_rms_m)) continue;
     best.label = data.labels[p].empty() ? fmt::format("point{}", p + 1) : StripSubjectPrefix(data.labels[p]);
     best.samples = static_cast<int>(x.size());
-    subject->extra_markers.push_back(best);
+    found.push_back(best);
   }
+  if (static_cast<int>(found.size()) > kMaxMarkers) {
+    std::stable_sort(found.begin(), found.end(),
+                     [](const SubjectMarker& a, const SubjectMarker& b) { return a.rms_mm < b.rms_mm; });
+    found.resize(kMaxMarkers);
+  }
+  subject->extra_markers = std::move(found);
 }
+
+}  // namespace
 
 Subject CalibrateSubject(const C3dData& data, const MarkerSet& set, const SubjectCalibrationOptions& options,
                          std::vector<std::pair<int, Eigen::VectorXd>>* poses_out) {
@@ -835,34 +849,40 @@ Subject ParseSubjectJson(const std::string& text, const std::string& file) {
       }
     }
   }
-  if (!j.contains("markers") || !j["markers"].is_array()) throw fail("markers", "expected an array");
-  if (j.contains("extra_markers") && !j["extra_markers"].is_array()) throw fail("extra_markers", "expected an array");
-  const nlohmann::json none = nlohmann::json::array();
-  for (const char* key : {"markers", "extra_markers"}) {
-  const nlohmann::json& list = j.contains(key) ? j[key] : none;
-  std::vector<SubjectMarker>& into = std::string(key) == "markers" ? s.markers : s.extra_markers;
-  for (size_t i = 0; i < list.size(); ++i) {
-    const auto& m = list[i];
-    const std::string field = fmt::format("{}[{}]", key, i);
-    if (!m.is_object() || !m.contains("label") || !m["label"].is_string() || m["label"].get<std::string>().empty()) {
-      throw fail(field + ".label", "expected a non-empty string");
+  // markers[] and extra_markers[] (optional): the same fields.
+  auto read_markers = [&](const char* key, std::vector<SubjectMarker>* into) {
+    const nlohmann::json& list = j[key];
+    if (!list.is_array()) throw fail(key, "expected an array");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const auto& m = list[i];
+      const std::string field = fmt::format("{}[{}]", key, i);
+      if (!m.is_object() || !m.contains("label") || !m["label"].is_string() || m["label"].get<std::string>().empty()) {
+        throw fail(field + ".label", "expected a non-empty string");
+      }
+      SubjectMarker sm;
+      sm.label = m["label"].get<std::string>();
+      const bool twice = std::any_of(into->begin(), into->end(), [&](const SubjectMarker& o) {
+        return o.label == StripSubjectPrefix(sm.label);
+      });
+      if (twice) throw fail(field + ".label", QuoteInput(sm.label) + " is given twice");
+      if (!m.contains("segment") || !m["segment"].is_string()) throw fail(field + ".segment", "expected a string");
+      sm.joint = ModelJointIndex(m["segment"].get<std::string>());
+      if (sm.joint < 0) throw fail(field + ".segment", QuoteInput(m["segment"].get<std::string>()) + " is not a model joint");
+      if (!m.contains("offset") || !m["offset"].is_array() || m["offset"].size() != 3) {
+        throw fail(field + ".offset", "expected [x, y, z] in metres");
+      }
+      for (int c = 0; c < 3; ++c) sm.offset_m[c] = number(m["offset"][c], field + ".offset", -2.0, 2.0);
+      if (m.contains("rms_mm")) sm.rms_mm = number(m["rms_mm"], field + ".rms_mm", 0, 1e9);
+      if (m.contains("max_mm")) sm.max_mm = number(m["max_mm"], field + ".max_mm", 0, 1e9);
+      if (m.contains("samples")) sm.samples = static_cast<int>(number(m["samples"], field + ".samples", 0, 1e9));
+      into->push_back(sm);
     }
-    SubjectMarker sm;
-    sm.label = m["label"].get<std::string>();
-    const bool twice = std::any_of(into.begin(), into.end(), [&](const SubjectMarker& o) { return o.label == sm.label; });
-    if (twice) throw fail(field + ".label", QuoteInput(sm.label) + " is given twice");
-    if (!m.contains("segment") || !m["segment"].is_string()) throw fail(field + ".segment", "expected a string");
-    sm.joint = ModelJointIndex(m["segment"].get<std::string>());
-    if (sm.joint < 0) throw fail(field + ".segment", QuoteInput(m["segment"].get<std::string>()) + " is not a model joint");
-    if (!m.contains("offset") || !m["offset"].is_array() || m["offset"].size() != 3) {
-      throw fail(field + ".offset", "expected [x, y, z] in metres");
-    }
-    for (int c = 0; c < 3; ++c) sm.offset_m[c] = number(m["offset"][c], field + ".offset", -2.0, 2.0);
-    if (m.contains("rms_mm")) sm.rms_mm = number(m["rms_mm"], field + ".rms_mm", 0, 1e9);
-    if (m.contains("max_mm")) sm.max_mm = number(m["max_mm"], field + ".max_mm", 0, 1e9);
-    if (m.contains("samples")) sm.samples = static_cast<int>(number(m["samples"], field + ".samples", 0, 1e9));
-    into.push_back(sm);
-  }
+  };
+  if (!j.contains("markers")) throw fail("markers", "expected an array");
+  read_markers("markers", &s.markers);
+  if (j.contains("extra_markers")) read_markers("extra_markers", &s.extra_markers);
+  if (static_cast<int>(s.extra_markers.size()) > kMaxMarkers) {
+    throw fail("extra_markers", fmt::format("{} extra points; at most {}", s.extra_markers.size(), kMaxMarkers));
   }
   if (s.markers.empty()) throw fail("markers", "a subject needs at least one marker");
   if (j.contains("unmatched_labels") && j["unmatched_labels"].is_array()) {
