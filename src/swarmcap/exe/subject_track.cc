@@ -312,7 +312,7 @@ double ResolveFilterHz(double filter_hz, double noise_mm) {
 std::vector<Eigen::Matrix3Xd> FilterTrajectories(const std::vector<Eigen::Matrix3Xd>& targets, double fps,
                                                  double cutoff_hz) {
   if (!(cutoff_hz > 0.0) || targets.empty()) return targets;
-  const std::vector<double> w = GaussianLowPassTaps(fps, cutoff_hz);
+  const std::vector<double> w = GaussianLowPassTaps(fps, cutoff_hz, static_cast<int>(targets.size()));
   const int half = static_cast<int>(w.size()) / 2;
   const int n = static_cast<int>(targets.size());
   std::vector<Eigen::Matrix3Xd> out = targets;

@@ -603,7 +603,8 @@ void RelabelFromSmoothedFits(SubjectKinematics& kin, const std::vector<std::vect
   constexpr double kMarkerHz = 6.0, kResidualHz = 1.0;
   const int num_frames = static_cast<int>(points.size());
   const int num_markers = kin.num_markers();
-  const std::vector<double> wx = GaussianLowPassTaps(fps, kMarkerHz), wr = GaussianLowPassTaps(fps, kResidualHz);
+  const std::vector<double> wx = GaussianLowPassTaps(fps, kMarkerHz, num_frames),
+                            wr = GaussianLowPassTaps(fps, kResidualHz, num_frames);
   const int hx = static_cast<int>(wx.size()) / 2, hr = static_cast<int>(wr.size()) / 2;
   std::vector<Eigen::Matrix3Xd> fit(num_frames), residual(num_frames);
   for (int f = 0; f < num_frames; ++f) {
@@ -664,10 +665,10 @@ void RelabelFromSmoothedFits(SubjectKinematics& kin, const std::vector<std::vect
 
 }  // namespace
 
-std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz) {
-  SWARMCAP_CHECK(fps > 0.0 && cutoff_hz > 0.0);
+std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz, int max_half) {
+  SWARMCAP_CHECK(fps > 0.0 && cutoff_hz > 0.0 && max_half >= 0);
   const double sd = fps / (2.0 * std::numbers::pi * cutoff_hz);
-  const int half = static_cast<int>(std::ceil(3.0 * sd));
+  const int half = static_cast<int>(std::min(std::ceil(3.0 * sd), static_cast<double>(max_half)));
   std::vector<double> w(static_cast<size_t>(2 * half + 1));
   for (int k = -half; k <= half; ++k) w[static_cast<size_t>(k + half)] = std::exp(-0.5 * (k / sd) * (k / sd));
   return w;
@@ -684,6 +685,7 @@ bool PointLabelOptions::IsValid(std::string* error) const {
   if (yaw_hypotheses < 1 || yaw_hypotheses > 360) return fail("yaw hypotheses must be in 1..360");
   if (start_candidates < 1 || start_candidates > 240) return fail("start candidates must be in 1..240");
   if (!(prior_rad >= 0 && prior_rad <= 10)) return fail("the pose prior must be in [0, 10] rad");
+  if (!(fps >= 0 && std::isfinite(fps))) return fail("the points' rate must be a number >= 0 (0: unknown)");
   return true;
 }
 

@@ -121,8 +121,9 @@ void KeepOlderTracks(const std::vector<std::vector<Eigen::Vector3d>>& points, do
 
 // Taps of a Gaussian low-pass at cutoff_hz for samples at fps: sd = fps /
 // (2 pi cutoff_hz) samples (its gain at cutoff_hz is e^-1/2 = 0.61), taps
-// to 3 sd either side: w[k + half] for k = -half..half.
-std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz);
+// to 3 sd either side, at most max_half (a take's length: taps beyond it
+// weigh nothing): w[k + half] for k = -half..half.
+std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz, int max_half);
 
 // Minimum-cost assignment of each row to a distinct column (rows <= cols),
 // cost[r * cols + c]. Returns the column of every row. (Hungarian method

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <algorithm>
+#include <numbers>
 #include <random>
 #include <string>
 
@@ -255,6 +256,17 @@ TEST(LabelPointsTest, PerturbationDropsAddsAndMoves) {
   PointPerturbation bad;
   bad.detection_rate = 1.5;
   EXPECT_THROW(PerturbPoints(bad, 20, &points, &truth), UsageError);
+}
+
+TEST(LabelPointsTest, GaussianLowPassTaps) {
+  // 120 Hz at 6 Hz: sd = 120 / (2 pi 6) = 3.18 samples, taps to 3 sd (10).
+  const std::vector<double> w = GaussianLowPassTaps(120.0, 6.0, 1000);
+  ASSERT_EQ(w.size(), 21u);
+  EXPECT_DOUBLE_EQ(w[10], 1.0);
+  for (int k = 1; k <= 10; ++k) EXPECT_DOUBLE_EQ(w[10 - k], w[10 + k]);
+  EXPECT_NEAR(w[10 + 3], std::exp(-0.5 * std::pow(3.0 / (120.0 / (2.0 * std::numbers::pi * 6.0)), 2)), 1e-12);
+  // A rate far beyond the take's length: no more taps than the take has frames.
+  EXPECT_EQ(GaussianLowPassTaps(1e12, 6.0, 50).size(), 101u);
 }
 
 TEST(LabelPointsTest, AssignmentIsGloballyOptimal) {
