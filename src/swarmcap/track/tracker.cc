@@ -20,14 +20,16 @@
 namespace swarmcap {
 namespace {
 
-// A proposed pose (TrackTake's proposals) replaces the search's only when it
-// costs less than this share of the search's cost: the likelihood cannot
-// tell a pose from its near-equals, and on the clean Plug-in Gait walk the
-// labeller's proposals that cost up to 10 % less were farther from the
-// truth (every cheaper proposal kept: 3.5 -> 6.8 mm); at 0.9 the clean
-// takes keep every frame of the search while the noisy ones are re-anchored
-// where the search lost a limb (docs/RESULTS.md).
-constexpr double kProposalRatio = 0.9;
+// A proposed pose replaces the search's only when it costs less than this
+// share of the search's cost. TrackTake's proposals (the labeller's poses):
+// every cheaper one since the labeller models the subject's extra points
+// (session 10; before, on the clean Plug-in Gait walk, its proposals that
+// cost up to 10 % less were farther from the truth, 3.5 -> 6.8 mm, and 0.9
+// was used; now 1.0 takes that walk 3.52 -> 3.46 mm and the noisy takes
+// down, but the noisy CMU punch on pear16 9.9 -> 11.2 mm: docs/RESULTS.md).
+// The opt-in point fit (ProposePointFit) keeps 0.9, as measured.
+constexpr double kLabellerProposalRatio = 1.0;
+constexpr double kPointFitProposalRatio = 0.9;
 
 // Frames whose lowest cost is the recovery's reference.
 constexpr int kRecoveryWindow = 10;
@@ -542,10 +544,10 @@ bool Tracker::ProposePointFit(FrameEstimate* est) {
   Eigen::VectorXd q = FitPoseToPoints(model_, PointPositions(tp), est->q, options_.recenter_iterations,
                                       options_.recenter_max_pair_m);
   if (!q.allFinite()) return false;
-  return OfferProposal(std::move(q), est);
+  return OfferProposal(std::move(q), kPointFitProposalRatio, est);
 }
 
-bool Tracker::OfferProposal(Eigen::VectorXd q, FrameEstimate* est) {
+bool Tracker::OfferProposal(Eigen::VectorXd q, double ratio, FrameEstimate* est) {
   SWARMCAP_CHECK(q.size() == kNumBodyParams);
   model_.ClampToLimits(&q);
   double cost = Cost(q);
@@ -554,7 +556,7 @@ bool Tracker::OfferProposal(Eigen::VectorXd q, FrameEstimate* est) {
     Refine(&q, &cost);
     ++est->evaluations;
   }
-  if (!(cost < kProposalRatio * est->fitness)) return false;
+  if (!(cost < ratio * est->fitness)) return false;
   est->q = std::move(q);
   est->fitness = cost;
   est->proposal_won = true;
@@ -788,7 +790,8 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
       if (options.point_fit_proposal && !points) tracker.ProposePointFit(&est);
       if (proposals && !proposals->empty() && (*proposals)[static_cast<size_t>(f)].size() == kNumBodyParams) {
-        tracker.OfferProposal((*proposals)[static_cast<size_t>(f)], &est);  // on the frame the search left set
+        // On the frame the search left set.
+        tracker.OfferProposal((*proposals)[static_cast<size_t>(f)], kLabellerProposalRatio, &est);
       }
       tracker.ClearMotionPrior();  // not for the re-initialisation's searches
       if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {

@@ -199,7 +199,7 @@ struct TrackerOptions {
   // the estimate fitted to the frame's triangulated points (FitPoseToPoints
   // from the estimate, as recenter, at least recenter_min_points points),
   // clamped, refined when refine is on, replaces the estimate when it costs
-  // less than 0.9 x (TrackTake's proposals' rule; FrameEstimate::proposal_won).
+  // less than 0.9 x its cost (FrameEstimate::proposal_won).
   bool point_fit_proposal = false;
   int recenter_min_points = 8;         // >= 1
   int recenter_iterations = 4;         // >= 1
@@ -389,12 +389,12 @@ class Tracker {
   bool Recenter(Eigen::VectorXd* center, long* evaluations = nullptr);
   // TrackerOptions::point_fit_proposal on the current frame: the fit of
   // est->q to the frame's triangulated points replaces it when it costs
-  // less than kProposalRatio x est->fitness; true then.
+  // less than 0.9 x est->fitness; true then.
   bool ProposePointFit(FrameEstimate* est);
   // A pose from elsewhere (ProposePointFit, TrackTake's proposals) on the
   // current frame: clamped, refined when the options refine, and put in
-  // *est when it costs less than 0.9 x est->fitness; true then.
-  bool OfferProposal(Eigen::VectorXd q, FrameEstimate* est);
+  // *est when it costs less than ratio x est->fitness; true then.
+  bool OfferProposal(Eigen::VectorXd q, double ratio, FrameEstimate* est);
   // SetFrame + Recenter + Sweep(center, 1, frame) + Refine when enabled,
   // timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
@@ -569,7 +569,7 @@ struct TrackStream {
 // vector for none): a pose proposed for each frame from elsewhere (track
 // --subject: the labeller of the frame's triangulated points). After the
 // frame's search the proposal is refined (when the options refine) and
-// kept when it costs less than 0.9 x the search's estimate
+// kept when it costs less than the search's estimate
 // (FrameEstimate::proposal_won); the next frame's search then starts from
 // it.
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
