@@ -17,6 +17,28 @@
 namespace swarmcap {
 namespace {
 
+// Walking on the spot, frame f: every joint moving.
+Eigen::VectorXd OnTheSpot(int f) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
+  q[0] = 0.5 + 0.01 * f;
+  q[1] = 1.0;
+  q[3] = 0.6;
+  for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.35 * std::sin(0.08 * f + p);
+  return q;
+}
+
+// One frame's (point, true label) pairs, shuffled, appended as the next frame.
+void AppendShuffled(std::vector<std::pair<Eigen::Vector3d, int>> cloud, std::mt19937* rng,
+                    std::vector<std::vector<Eigen::Vector3d>>* points, std::vector<std::vector<int>>* truth) {
+  std::shuffle(cloud.begin(), cloud.end(), *rng);
+  points->emplace_back();
+  truth->emplace_back();
+  for (const auto& [p, m] : cloud) {
+    points->back().push_back(p);
+    truth->back().push_back(m);
+  }
+}
+
 // The built-in Plug-in Gait subject walking on the spot (every joint
 // moving), its markers shuffled among ghost points (a few near the body,
 // a few far), some markers missing.
@@ -29,12 +51,7 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
   std::vector<std::vector<Eigen::Vector3d>> points;
   std::vector<std::vector<int>> truth;
   for (int f = 0; f < 60; ++f) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
-    q[0] = 0.5 + 0.01 * f;
-    q[1] = 1.0;
-    q[3] = 0.6;
-    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.35 * std::sin(0.08 * f + p);
-    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, q);
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(subject, model, OnTheSpot(f));
     std::vector<std::pair<Eigen::Vector3d, int>> cloud;
     for (int m = 0; m < x.cols(); ++m) {
       if ((f + m) % 17 == 0) continue;  // a gap
@@ -45,13 +62,7 @@ TEST(LabelPointsTest, LabelsAShuffledCloudWithGhosts) {
                                    Eigen::Vector3d(0.08, 0, 0);
       cloud.emplace_back(g < 4 ? near : Eigen::Vector3d(3 * u(rng), 2 + u(rng), 3 * u(rng)), -1);
     }
-    std::shuffle(cloud.begin(), cloud.end(), rng);
-    points.emplace_back();
-    truth.emplace_back();
-    for (const auto& [p, m] : cloud) {
-      points.back().push_back(p);
-      truth.back().push_back(m);
-    }
+    AppendShuffled(std::move(cloud), &rng, &points, &truth);
   }
   const PointLabelling result = LabelPoints(subject, points);
   const LabelScore score = ScoreLabels(result.labels, truth);
@@ -87,24 +98,13 @@ TEST(LabelPointsTest, AnExtraPointIsModelledAndNeverLabelled) {
   std::vector<std::vector<Eigen::Vector3d>> points;
   std::vector<std::vector<int>> truth;
   for (int f = 0; f < 60; ++f) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(kNumBodyParams);
-    q[0] = 0.5 + 0.01 * f;
-    q[1] = 1.0;
-    q[3] = 0.6;
-    for (int p = 6; p < kNumBodyParams; ++p) q[p] = 0.35 * std::sin(0.08 * f + p);
-    const Eigen::Matrix3Xd x = SubjectMarkerPositions(with_extra, model, q);
+    const Eigen::Matrix3Xd x = SubjectMarkerPositions(with_extra, model, OnTheSpot(f));
     std::vector<std::pair<Eigen::Vector3d, int>> cloud;
     for (int m = 0; m < x.cols(); ++m) {
       const bool is_extra = m == x.cols() - 1;
       cloud.emplace_back(x.col(m) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)), is_extra ? -1 : m);
     }
-    std::shuffle(cloud.begin(), cloud.end(), rng);
-    points.emplace_back();
-    truth.emplace_back();
-    for (const auto& [p, m] : cloud) {
-      points.back().push_back(p);
-      truth.back().push_back(m);
-    }
+    AppendShuffled(std::move(cloud), &rng, &points, &truth);
   }
   const PointLabelling result = LabelPoints(subject, points);
   EXPECT_EQ(result.extra_markers, 1);
