@@ -285,9 +285,12 @@ std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const Triangulat
 // labeller's noise estimate (per axis), at least kPolishPriorMin: on clean
 // points the polish is the fit of the labelled markers (the subject's
 // floor when the labels are right: squat 15.74 -> 14.23 mm), on noisy ones
-// it stays near the labeller's pose, which its prediction holds (10 mm:
-// 18.43 -> 18.27 mm; a weak hold gives 19.04).
-constexpr double kPolishPriorPerNoiseMm = 0.005;
+// it stays near the labeller's pose. 0.005 in session 9 (before the
+// trajectory filter and the relabelling: 10 mm, squat 18.43 -> 18.27 mm,
+// a weak hold 19.04); with them a weaker hold is better (x 0.3: noisy
+// walk 6.60 -> 6.35, squat 15.66 -> 15.57, punch 9.63 -> 8.69 mm; x 0.1:
+// 6.23, 15.70, 8.58; x 3: 7.05, 16.07, 10.60).
+constexpr double kPolishPriorPerNoiseMm = 0.0015;
 constexpr double kPolishPriorMin = 1e-3;
 double PolishPriorWeight(double noise_mm) { return std::max(kPolishPriorMin, kPolishPriorPerNoiseMm * noise_mm); }
 
