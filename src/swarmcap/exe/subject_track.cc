@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <cmath>
 #include <memory>
-#include <numbers>
 #include <utility>
 
 #include <fmt/core.h>
@@ -179,6 +178,14 @@ struct SubjectInit {
   bool ok = false;
 };
 
+// A frame's points (3 x N, one per column) as the labeller takes them.
+std::vector<Eigen::Vector3d> PointList(const Eigen::Matrix3Xd& x) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(static_cast<size_t>(x.cols()));
+  for (Eigen::Index k = 0; k < x.cols(); ++k) out.push_back(x.col(k));
+  return out;
+}
+
 // Labels `points` (one frame) with the subject and fits the model to them.
 SubjectInit LabelAndFit(const SubjectInputs& in, const BodyModel& model, std::vector<Eigen::Vector3d> frame_points) {
   SubjectInit out;
@@ -208,10 +215,7 @@ SubjectInit InitializeFromSubjectLabels(const SubjectInputs& in, const BodyModel
   const auto t0 = std::chrono::steady_clock::now();
   SubjectInit best;
   if (options.input == TrackInput::kPoints) {
-    const Eigen::Matrix3Xd& p = take.points[frame];
-    std::vector<Eigen::Vector3d> points;
-    for (Eigen::Index k = 0; k < p.cols(); ++k) points.push_back(p.col(k));
-    best = LabelAndFit(in, model, std::move(points));
+    best = LabelAndFit(in, model, PointList(take.points[frame]));
   } else {
     for (const double scale : {1.0, 2.0, 4.0}) {
       TriangulationOptions tri_options = options.auto_init.triangulation;
@@ -315,25 +319,7 @@ double ResolveFilterHz(double filter_hz, double noise_mm) {
 std::vector<Eigen::Matrix3Xd> FilterTrajectories(const std::vector<Eigen::Matrix3Xd>& targets, double fps,
                                                  double cutoff_hz) {
   if (!(cutoff_hz > 0.0) || targets.empty()) return targets;
-  const std::vector<double> w = GaussianLowPassTaps(fps, cutoff_hz, static_cast<int>(targets.size()));
-  const int half = static_cast<int>(w.size()) / 2;
-  const int n = static_cast<int>(targets.size());
-  std::vector<Eigen::Matrix3Xd> out = targets;
-  for (int f = 0; f < n; ++f) {
-    for (Eigen::Index m = 0; m < targets[static_cast<size_t>(f)].cols(); ++m) {
-      if (!targets[static_cast<size_t>(f)].col(m).allFinite()) continue;
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      double total = 0.0;
-      for (int k = -half; k <= half; ++k) {
-        const int g = f + k;
-        if (g < 0 || g >= n || !targets[static_cast<size_t>(g)].col(m).allFinite()) continue;
-        sum += w[static_cast<size_t>(k + half)] * targets[static_cast<size_t>(g)].col(m);
-        total += w[static_cast<size_t>(k + half)];
-      }
-      out[static_cast<size_t>(f)].col(m) = sum / total;
-    }
-  }
-  return out;
+  return LowPassColumns(targets, GaussianLowPassTaps(fps, cutoff_hz, static_cast<int>(targets.size())), false);
 }
 
 // The labeller's poses of a take's points (take.points, in the model's
@@ -348,10 +334,8 @@ std::vector<Eigen::VectorXd> LabelledPoses(const Subject& subject, const Take& t
                                            double* ms) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(take.points.size());
-  std::vector<std::vector<Eigen::Vector3d>> points(take.points.size());
-  for (size_t f = 0; f < take.points.size(); ++f) {
-    for (Eigen::Index k = 0; k < take.points[f].cols(); ++k) points[f].push_back(take.points[f].col(k));
-  }
+  std::vector<std::vector<Eigen::Vector3d>> points;
+  for (const Eigen::Matrix3Xd& x : take.points) points.push_back(PointList(x));
   PointLabelOptions label_options;
   label_options.fps = take.info.fps;
   *labelling = LabelPoints(subject, points, label_options);

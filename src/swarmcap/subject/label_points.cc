@@ -603,9 +603,6 @@ void RelabelFromSmoothedFits(SubjectKinematics& kin, const std::vector<std::vect
   constexpr double kMarkerHz = 6.0, kResidualHz = 1.0;
   const int num_frames = static_cast<int>(points.size());
   const int num_markers = kin.num_markers();
-  const std::vector<double> wx = GaussianLowPassTaps(fps, kMarkerHz, num_frames),
-                            wr = GaussianLowPassTaps(fps, kResidualHz, num_frames);
-  const int hx = static_cast<int>(wx.size()) / 2, hr = static_cast<int>(wr.size()) / 2;
   std::vector<Eigen::Matrix3Xd> fit(num_frames), residual(num_frames);
   for (int f = 0; f < num_frames; ++f) {
     std::vector<int> pom(num_markers, -1);
@@ -622,28 +619,18 @@ void RelabelFromSmoothedFits(SubjectKinematics& kin, const std::vector<std::vect
       if (pom[m] >= 0) residual[f].col(m) = points[f][pom[m]] - fit[f].col(m);
     }
   }
+  const std::vector<Eigen::Matrix3Xd> smooth =
+      LowPassColumns(fit, GaussianLowPassTaps(fps, kMarkerHz, num_frames), false);
+  const std::vector<Eigen::Matrix3Xd> slide =
+      LowPassColumns(residual, GaussianLowPassTaps(fps, kResidualHz, num_frames), true);
   std::vector<int> all(num_markers);
   for (int m = 0; m < num_markers; ++m) all[m] = m;
   const std::vector<double> gate(num_markers, gate_m);
   for (int f = 0; f < num_frames; ++f) {
-    Eigen::Matrix3Xd predicted = Eigen::Matrix3Xd::Zero(3, num_markers);
-    double total = 0.0;
-    for (int k = -hx; k <= hx; ++k) {
-      if (f + k < 0 || f + k >= num_frames) continue;
-      predicted += wx[k + hx] * fit[f + k];
-      total += wx[k + hx];
-    }
-    predicted /= total;
+    Eigen::Matrix3Xd predicted = smooth[f];
     for (int m = 0; m < num_markers; ++m) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      double t = 0.0;
-      for (int k = -hr; k <= hr; ++k) {
-        if (f + k < 0 || f + k >= num_frames || !residual[f + k].col(m).allFinite()) continue;
-        sum += wr[k + hr] * residual[f + k].col(m);
-        t += wr[k + hr];
-      }
-      if (t <= 0.0) continue;
-      Eigen::Vector3d bias = sum / t;
+      if (!slide[f].col(m).allFinite()) continue;
+      Eigen::Vector3d bias = slide[f].col(m);
       if (bias.norm() > bias_limit[m]) bias *= bias_limit[m] / bias.norm();
       predicted.col(m) += bias;
     }
@@ -672,6 +659,28 @@ std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz, int max_ha
   std::vector<double> w(static_cast<size_t>(2 * half + 1));
   for (int k = -half; k <= half; ++k) w[static_cast<size_t>(k + half)] = std::exp(-0.5 * (k / sd) * (k / sd));
   return w;
+}
+
+std::vector<Eigen::Matrix3Xd> LowPassColumns(const std::vector<Eigen::Matrix3Xd>& x, const std::vector<double>& taps,
+                                             bool fill_gaps) {
+  const int n = static_cast<int>(x.size());
+  const int half = static_cast<int>(taps.size()) / 2;
+  std::vector<Eigen::Matrix3Xd> out = x;
+  for (int f = 0; f < n; ++f) {
+    for (Eigen::Index m = 0; m < x[f].cols(); ++m) {
+      if (!fill_gaps && !x[f].col(m).allFinite()) continue;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double total = 0.0;
+      for (int k = -half; k <= half; ++k) {
+        const int g = f + k;
+        if (g < 0 || g >= n || !x[g].col(m).allFinite()) continue;
+        sum += taps[k + half] * x[g].col(m);
+        total += taps[k + half];
+      }
+      out[f].col(m) = total > 0.0 ? Eigen::Vector3d(sum / total) : Eigen::Vector3d::Constant(kNaN);
+    }
+  }
+  return out;
 }
 
 bool PointLabelOptions::IsValid(std::string* error) const {

@@ -125,6 +125,13 @@ void KeepOlderTracks(const std::vector<std::vector<Eigen::Vector3d>>& points, do
 // weigh nothing): w[k + half] for k = -half..half.
 std::vector<double> GaussianLowPassTaps(double fps, double cutoff_hz, int max_half);
 
+// Each column of a sequence of 3 x N frames (a NaN column: no sample)
+// low-passed over time with `taps` (GaussianLowPassTaps): the weighted mean
+// of the column's samples within the window. A frame without a sample
+// stays NaN unless fill_gaps, and with it where the window has none.
+std::vector<Eigen::Matrix3Xd> LowPassColumns(const std::vector<Eigen::Matrix3Xd>& x, const std::vector<double>& taps,
+                                             bool fill_gaps);
+
 // Minimum-cost assignment of each row to a distinct column (rows <= cols),
 // cost[r * cols + c]. Returns the column of every row. (Hungarian method
 // with potentials, O(rows^2 cols).)

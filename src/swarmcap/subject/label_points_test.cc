@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <algorithm>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <string>
@@ -267,6 +268,21 @@ TEST(LabelPointsTest, GaussianLowPassTaps) {
   EXPECT_NEAR(w[10 + 3], std::exp(-0.5 * std::pow(3.0 / (120.0 / (2.0 * std::numbers::pi * 6.0)), 2)), 1e-12);
   // A rate far beyond the take's length: no more taps than the take has frames.
   EXPECT_EQ(GaussianLowPassTaps(1e12, 6.0, 50).size(), 101u);
+  // LowPassColumns: the weighted mean of a column's samples; a gap stays
+  // one unless filled, and a window without samples stays NaN.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Matrix3Xd> x(5, Eigen::Matrix3Xd::Zero(3, 2));
+  for (int f = 0; f < 5; ++f) x[f].col(0).setConstant(f);
+  x[2].col(0).setConstant(nan);
+  for (int f = 0; f < 5; ++f) x[f].col(1).setConstant(nan);
+  const std::vector<double> taps = {1.0, 2.0, 1.0};
+  const std::vector<Eigen::Matrix3Xd> kept = LowPassColumns(x, taps, false);
+  EXPECT_DOUBLE_EQ(kept[1](0, 0), (0.0 + 2.0 * 1.0) / 3.0);
+  EXPECT_TRUE(std::isnan(kept[2](0, 0)));
+  EXPECT_DOUBLE_EQ(kept[4](0, 0), (3.0 + 2.0 * 4.0) / 3.0);
+  const std::vector<Eigen::Matrix3Xd> filled = LowPassColumns(x, taps, true);
+  EXPECT_DOUBLE_EQ(filled[2](0, 0), (1.0 + 3.0) / 2.0);
+  EXPECT_TRUE(std::isnan(filled[2](0, 1)));
 }
 
 TEST(LabelPointsTest, AssignmentIsGloballyOptimal) {
