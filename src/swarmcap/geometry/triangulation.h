@@ -31,4 +31,14 @@ inline constexpr int kTriangulateMaxViewsNoAlloc = 32;
 TriangulationResult TriangulateDlt(std::span<const Matrix34d> projections,
                                    std::span<const Eigen::Vector2d> pixels);
 
+// The same for two views, through the smallest eigenvector of the 4 x 4
+// normal matrix A^T A instead of the SVD of A: the same point up to
+// rounding (relative 1e-10 on well-conditioned pairs), several times
+// faster; rank-deficient below 1e-6 of the largest singular value
+// (TriangulateDlt: 1e-10), since the eigenvalues resolve no finer. For seeding: TriangulateDetections (likelihood/frame_points.h)
+// triangulates each epipolar pair match this way only to find the views
+// that support it, then the point from all of them by TriangulateDlt.
+TriangulationResult TriangulateDltPair(const Matrix34d& p0, const Matrix34d& p1, const Eigen::Vector2d& x0,
+                                       const Eigen::Vector2d& x1);
+
 }  // namespace swarmcap

@@ -116,5 +116,41 @@ TEST(Triangulation, DegenerateCasesAreReportedNotCrashing) {
   }
 }
 
+// The two-view shortcut gives TriangulateDlt's point (noisy pixels: the
+// least-squares point, not the true one) and its verdicts on the
+// degenerate cases.
+TEST(Triangulation, ThePairShortcutAgreesWithTheSvd) {
+  const double noise[3][4] = {{0, 0, 0, 0}, {0.5, -0.3, -0.4, 0.2}, {3.0, 1.0, -2.0, 2.5}};
+  const std::vector<Eigen::Vector3d> points = {{0, 1, 0}, {0.4, 0.1, -0.3}, {-0.8, 1.9, 0.5}, {1.2, 0.7, 1.1}};
+  for (int a = 0; a < 5; ++a) {
+    for (int b = a + 1; b < 6; ++b) {
+      const Matrix34d p0 = RingCamera(a, 7, 600 + 40 * a), p1 = RingCamera(b, 7, 600 + 40 * b);
+      for (const auto& x : points) {
+        for (const auto& e : noise) {
+          const Eigen::Vector2d x0 = ProjectP(p0, x) + Eigen::Vector2d(e[0], e[1]);
+          const Eigen::Vector2d x1 = ProjectP(p1, x) + Eigen::Vector2d(e[2], e[3]);
+          const std::vector<Matrix34d> p = {p0, p1};
+          const std::vector<Eigen::Vector2d> px = {x0, x1};
+          const TriangulationResult svd = TriangulateDlt(p, px);
+          const TriangulationResult pair = TriangulateDltPair(p0, p1, x0, x1);
+          ASSERT_TRUE(svd.ok);
+          ASSERT_TRUE(pair.ok) << a << " " << b;
+          EXPECT_EQ(pair.in_front_of_all, svd.in_front_of_all);
+          EXPECT_LT((pair.point_world - svd.point_world).norm(), 1e-9) << a << " " << b;
+        }
+      }
+    }
+  }
+  const Eigen::Vector3d x(0.2, 0.9, 0.1);
+  const Matrix34d p0 = RingCamera(0, 8, 800);
+  EXPECT_FALSE(TriangulateDltPair(p0, p0, ProjectP(p0, x), ProjectP(p0, x)).ok);  // one ray
+  EXPECT_FALSE(TriangulateDltPair(p0, RingCamera(2, 8, 800), ProjectP(p0, x), Eigen::Vector2d(NAN, 1.0)).ok);
+  const Matrix34d p1 = RingCamera(1, 8, 800);
+  const Eigen::Vector3d behind = Eigen::Vector3d(4, 1.5, 0) * 2.0;
+  const TriangulationResult r = TriangulateDltPair(p0, p1, ProjectP(p0, behind), ProjectP(p1, behind));
+  EXPECT_TRUE(r.ok);
+  EXPECT_FALSE(r.in_front_of_all);
+}
+
 }  // namespace
 }  // namespace swarmcap

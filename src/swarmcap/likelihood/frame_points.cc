@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 #include <utility>
 
 #include "swarmcap/body/kinematics.h"
@@ -254,6 +256,7 @@ std::vector<TriangulatedPoint> TriangulateDetections(const Rig& rig, const Detec
   SWARMCAP_CHECK(frame >= 0 && frame < detections.num_frames());
   FrameObservations obs;
   obs.SetRig(rig);
+  obs.set_nearest_grid(false);  // (NearestWithin only)
   obs.SetFrame(detections, frame);
   return TriangulateDetections(obs, options);
 }
@@ -287,26 +290,44 @@ std::vector<TriangulatedPoint> TriangulateDetections(const FrameObservations& ob
   std::vector<Candidate> candidates;
   std::vector<Matrix34d> sel_proj;
   std::vector<Eigen::Vector2d> sel_px;
+  // The supporting detection of each view (-1 none) of every pair match
+  // retriangulated so far, nv entries each. A real marker matches in every
+  // pair of the views that see it, and those matches mostly find the same
+  // supports: the same retriangulation and the same candidate, which the
+  // selection below would drop as explaining nothing new (the first of
+  // them kept or dropped, every copy of it is too). Each support set is
+  // retriangulated once: the same points, a fraction of the DLTs.
+  std::vector<int> support_sets;
+  std::unordered_multimap<uint64_t, int> support_index;  // hash -> set number
+  std::vector<int> sel_key(static_cast<size_t>(nv));
   for (int i = 0; i < nv; ++i) {
     for (int j = i + 1; j < nv; ++j) {
       for (int ka = 0; ka < obs.num_detections(i); ++ka) {
         for (int kb = 0; kb < obs.num_detections(j); ++kb) {
           if (obs.PairDistance2(i, ka, j, kb) > epi2) continue;
-          const Matrix34d pair_p[2] = {proj[i], proj[j]};
-          const Eigen::Vector2d pair_x[2] = {px(i, ka), px(j, kb)};
-          const TriangulationResult t = TriangulateDlt(pair_p, pair_x);
+          const TriangulationResult t = TriangulateDltPair(proj[i], proj[j], px(i, ka), px(j, kb));
           if (!t.ok || !t.in_front_of_all) continue;
           // Every view that has a detection where the point projects.
           sel_proj.clear();
           sel_px.clear();
+          uint64_t hash = 1469598103934665603ull;  // FNV-1a over the supports
           for (int v = 0; v < nv; ++v) {
             double d2 = 0;
             const int k = support(v, t.point_world, &d2);
+            sel_key[static_cast<size_t>(v)] = k;
+            hash = (hash ^ static_cast<uint64_t>(static_cast<uint32_t>(k))) * 1099511628211ull;
             if (k < 0) continue;
             sel_proj.push_back(proj[v]);
             sel_px.push_back(px(v, k));
           }
           if (static_cast<int>(sel_proj.size()) < options.min_views) continue;
+          bool seen = false;
+          for (auto [it, end] = support_index.equal_range(hash); it != end && !seen; ++it) {
+            seen = std::equal(sel_key.begin(), sel_key.end(), support_sets.begin() + static_cast<long>(it->second) * nv);
+          }
+          if (seen) continue;
+          support_index.emplace(hash, static_cast<int>(support_sets.size() / static_cast<size_t>(nv)));
+          support_sets.insert(support_sets.end(), sel_key.begin(), sel_key.end());
           const TriangulationResult all = TriangulateDlt(sel_proj, sel_px);
           if (!all.ok || !all.in_front_of_all) continue;
           // Keep it when enough views still agree.

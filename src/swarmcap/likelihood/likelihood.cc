@@ -119,7 +119,10 @@ class RobustLikelihood final : public Likelihood {
     miss_ = miss / c2;
   }
   std::string name() const override { return "robust"; }
-  void ConfigureObservations(FrameObservations* obs) const override { obs->set_gate_px(gate_); }
+  void ConfigureObservations(FrameObservations* obs) const override {
+    obs->set_gate_px(gate_);
+    obs->set_nearest_grid(false);
+  }
 
   void MarkerScores(const FrameObservations& obs, const BodyData& data,
                     std::span<const int> markers, double* scores) const override {
@@ -223,7 +226,10 @@ class PointLikelihood final : public Likelihood {
         inv_c2_(1.0 / (o.point_kernel_scale_m * o.point_kernel_scale_m)),
         miss_(std::log1p(o.point_gate_m * o.point_gate_m * inv_c2_)) {}
   std::string name() const override { return "points"; }
-  void ConfigureObservations(FrameObservations* obs) const override { obs->set_point_gate_m(gate_); }
+  void ConfigureObservations(FrameObservations* obs) const override {
+    obs->set_point_gate_m(gate_);
+    obs->set_nearest_grid(false);
+  }
 
   void MarkerScores(const FrameObservations& obs, const BodyData& data, std::span<const int> markers,
                     double* scores) const override {
@@ -400,7 +406,7 @@ void FrameObservations::BuildNearestLists(const Eigen::Matrix2Xd& points, ViewIn
   const int n = static_cast<int>(points.cols());
   g.index.clear();
   g.xy.clear();
-  if (n == 0) {
+  if (n == 0 || !nearest_grid_) {
     g.cols = g.rows = 0;
     g.start.assign(1, 0);
     return;

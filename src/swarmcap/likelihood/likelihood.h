@@ -99,6 +99,16 @@ class FrameObservations {
   void set_gate_px(double gate_px);
   double gate_px() const { return gate_px_; }
 
+  // Whether SetFrame builds the nearest grid (default true). Only Nearest
+  // reads it (the epipolar likelihood); without it Nearest gives the same
+  // answers from the ring search over the plain grid, more slowly, and
+  // SetFrame saves the grid's construction (its cells times the
+  // detections, per view). Takes effect at the next SetFrame.
+  // Likelihood::ConfigureObservations clears it for the likelihoods that
+  // never call Nearest.
+  void set_nearest_grid(bool build) { nearest_grid_ = build; }
+  bool nearest_grid() const { return nearest_grid_; }
+
   // Cell size (px) of every grid for the following SetFrame calls; 0 (the
   // default) picks sizes from the detections' spread and the gate. For
   // tests and tuning.
@@ -229,6 +239,7 @@ class FrameObservations {
   double point_gate_m_ = 0.1;
   double gate_px_ = 0.0;
   double grid_cell_px_ = 0.0;
+  bool nearest_grid_ = true;
 };
 
 class Likelihood {
@@ -253,8 +264,9 @@ class Likelihood {
 
   // Sets what this likelihood wants prepared in the observations it will
   // score against (the robust one: its gate, for NearestWithin's fast
-  // path). Optional: scores are the same without it, only slower. Call once
-  // after SetRig.
+  // path; the robust and points ones: no nearest grid, which they never
+  // read). Optional: scores are the same without it. Call once after
+  // SetRig.
   virtual void ConfigureObservations(FrameObservations* obs) const { (void)obs; }
 
  protected:

@@ -403,6 +403,7 @@ std::vector<SmoothedFrame> FixedLagSmoother::Push(const Detections& detections, 
   } else {
     e->obs = std::make_unique<FrameObservations>();
     e->obs->SetRig(rig_);
+    e->obs->set_nearest_grid(false);  // (NearestWithin only)
     e->obs->set_gate_px(options_.gate_px);
   }
   e->obs->SetFrame(detections, frame);
@@ -525,6 +526,7 @@ std::vector<SmoothedFrame> StreamingSmoother::Push(const Detections& detections,
   auto e = std::make_unique<Entry>();
   e->frame = frame;
   e->obs.SetRig(rig_);
+  e->obs.set_nearest_grid(false);  // (NearestWithin only)
   e->obs.set_gate_px(options_.gate_px);
   e->obs.SetFrame(detections, frame);
   e->tracked = tracked;

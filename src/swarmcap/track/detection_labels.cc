@@ -126,6 +126,7 @@ std::vector<std::vector<int>> LabelDetections(const Rig& rig, const Detections& 
 
   FrameObservations obs;
   obs.SetRig(rig);
+  obs.set_nearest_grid(false);  // (NearestWithin only)
   NearestFirstAssignment assignment;
   auto label_all = [&](const std::vector<Eigen::Matrix3Xd>* moved, double match_px) {
     for (size_t o = 0; o < order.size(); ++o) {

@@ -60,6 +60,7 @@ OracleFitResult FitTakeToDetections(const Take& take, const DetectionLabels& lab
   SWARMCAP_CHECK(labels.labels.size() == static_cast<size_t>(det.num_frames()) * nv);
   FrameObservations obs;
   obs.SetRig(take.rig);
+  obs.set_nearest_grid(false);  // (NearestWithin only)
   std::vector<Matrix34d> proj(nv);
   for (int v = 0; v < nv; ++v) proj[v] = take.rig.cameras[v].ProjectionMatrix();
   OracleFitResult out;
