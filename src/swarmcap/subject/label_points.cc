@@ -40,6 +40,16 @@ class SubjectKinematics {
     for (int k = 0; k < kNumModelJoints; ++k) {
       for (int j = k; j >= 0; j = model_.parent(j)) path_[k].push_back(j);
     }
+    // The parameters that move a marker (its Jacobian's nonzero columns):
+    // the root's translation, then each joint of its path's rotations.
+    for (int k = 0; k < kNumModelJoints; ++k) {
+      ColumnList& c = columns_[k];
+      for (int a = 0; a < 3; ++a) c.param[c.size++] = a;
+      for (int j : path_[k]) {
+        const int first = j == 0 ? 3 : FirstParam(j);
+        for (int f = 0; f < 3; ++f) c.param[c.size++] = first + f;
+      }
+    }
     // The knees as hinges: of each knee's three Euler factors, the one
     // whose axis at rest is closest to the body's left-right axis (flexion)
     // is free; the other two (ab/adduction, twist) are held to rest with
@@ -94,7 +104,7 @@ class SubjectKinematics {
     using Vec = Eigen::Matrix<double, kNumBodyParams, 1>;
     double mu = 1e-3;
     double cost = Cost(target, used, q0, prior_w, huber_m, *q);
-    Eigen::Matrix<double, 3, kNumBodyParams> jac;
+    Eigen::Matrix<double, 3, kNumBodyParams> jac;  // the marker's nonzero columns, compacted
     for (int it = 0; it < max_iterations; ++it) {
       ForwardKinematics(model_, *q, &data_);
       Mat h = Mat::Identity() * (prior_w * prior_w + 1e-8);
@@ -106,15 +116,25 @@ class SubjectKinematics {
         const Eigen::Vector3d r = x - target.col(m);
         const double n = r.norm();
         const double w = n <= huber_m ? 1.0 : huber_m / n;
-        jac.setZero();
+        // Only the columns of the parameters that move the marker: the
+        // normal equations over them (the dense 45 x 45 product of mostly
+        // zero columns cost half the labeller's time).
+        const ColumnList& cl = columns_[joint_[m]];
         jac.leftCols<3>().setIdentity();
+        int c = 3;
         for (int j : path_[joint_[m]]) {
           const Eigen::Vector3d lever = x - data_.joint_origin[j];
-          const int first = j == 0 ? 3 : FirstParam(j);
-          for (int f = 0; f < 3; ++f) jac.col(first + f) = data_.joint_axes[j].col(f).cross(lever);
+          for (int f = 0; f < 3; ++f) jac.col(c++) = data_.joint_axes[j].col(f).cross(lever);
         }
-        h.noalias() += w * jac.transpose() * jac;
-        g.noalias() += w * jac.transpose() * r;
+        for (int a = 0; a < cl.size; ++a) {
+          const int pa = cl.param[a];
+          g[pa] += w * jac.col(a).dot(r);
+          for (int b = 0; b <= a; ++b) {
+            const double v = w * jac.col(a).dot(jac.col(b));
+            h(pa, cl.param[b]) += v;
+            if (b != a) h(cl.param[b], pa) += v;
+          }
+        }
       }
       bool improved = false;
       for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
@@ -163,6 +183,11 @@ class SubjectKinematics {
   std::vector<int> joint_;
   std::vector<Eigen::Vector3d> local_;  // offset in the joint's frame
   std::array<std::vector<int>, kNumModelJoints> path_;  // joint ... root
+  struct ColumnList {
+    int size = 0;
+    std::array<int, kNumBodyParams> param{};
+  };
+  std::array<ColumnList, kNumModelJoints> columns_;  // per joint: the parameters moving its markers
   Eigen::Matrix<double, kNumBodyParams, 1> rest_, hinge_w_;  // the knees' hinge prior
 };
 
