@@ -184,11 +184,16 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     if (std::string(init) == "auto") {
       EXPECT_EQ(j["init"]["method"], "subject-labelling");
     }
-    // The labeller's poses were offered on every frame (kept where they cost
-    // clearly less).
-    EXPECT_EQ(j["proposals"]["mode"], "labeller");
+    // The labeller's poses first (the default): kept without a search where
+    // trusted, which on this clean take is most frames; the point prior off.
+    EXPECT_EQ(j["proposals"]["mode"], "first");
     EXPECT_GT(j["proposals"]["triangulated_points_per_frame"].get<double>(), 30.0);
-    EXPECT_GE(j["proposals"]["frames_won"].get<int>(), 0);
+    const int frames = j["frames"].get<int>();
+    EXPECT_GT(j["proposals"]["frames_not_searched"].get<int>(), frames / 2);
+    EXPECT_GE(j["proposals"]["frames_won"].get<int>(), j["proposals"]["frames_not_searched"].get<int>());
+    EXPECT_LE(j["proposals"]["frames_won"].get<int>(), frames);
+    EXPECT_GE(j["proposals"]["labeller_ms_per_frame"].get<double>(), 0.0);
+    EXPECT_EQ(j["motion_model"]["point_prior_weight"].get<double>(), 0.0);
     // labels.csv: every detection row once, in order, labelled like the truth.
     const std::vector<std::string> lines = ReadLines(out + "/labels.csv");
     ASSERT_EQ(lines.size(), truth.size() + 1);
@@ -383,7 +388,7 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   // Usage errors of the point flags, the solvers and the proposals:
   // --input points with the epipolar likelihood or the smoother, point flags
   // without it, --points-solver only with --input points and only labeller
-  // or swarm, --proposals only on detections and only labeller or none.
+  // or swarm, --proposals only on detections and only first, labeller or none.
   const std::string track = "track --take " + take + " --subject " + subject;
   const std::vector<std::pair<std::string, std::string>> usage = {
       {" --input points --likelihood epipolar", "/e8"}, {" --input points --smooth offline", "/e9"},
@@ -409,6 +414,16 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   r = RunCli(track + " --proposals none --quiet --json --out " + dir_ + "/plain_tracker", false);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "none");
+  EXPECT_EQ(nlohmann::json::parse(r.out)["motion_model"]["point_prior_weight"].get<double>(), 1.0);
+  // The labeller's poses offered after every frame's search; a point prior
+  // given is kept with the proposals first.
+  r = RunCli(track + " --proposals labeller --frames 0:20 --quiet --json --out " + dir_ + "/after_search", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "labeller");
+  EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["frames_not_searched"].get<int>(), 0);
+  r = RunCli(track + " --point-prior 0.5 --frames 0:20 --quiet --json --out " + dir_ + "/with_prior", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["motion_model"]["point_prior_weight"].get<double>(), 0.5);
   r = RunCli(track + " --points-filter-hz 6 --out " + dir_ + "/e20");
   EXPECT_EQ(r.code, 2) << r.out;  // 2-D detections: the filter is the 3-D labeller's
   for (const char* e : {"/e7", "/e8", "/e9", "/e10", "/e11", "/e12", "/e13", "/e14", "/e15", "/e16", "/e17", "/e18",

@@ -98,7 +98,10 @@ inline constexpr int kDefaultLabelPasses = 3;
 struct SubjectTrackSettings {
   int label_passes = kDefaultLabelPasses;  // 2-D: 0..10
   std::string points_solver = "labeller";  // 3-D points: labeller | swarm
-  std::string proposals = "labeller";      // 2-D: labeller (the labeller's poses proposed to the tracker) | none
+  // 2-D: first (the labeller's pose of each frame kept without a search
+  // when trusted, TrackerOptions::proposals_first) | labeller (every frame
+  // searched, the labeller's pose kept when it costs less) | none
+  std::string proposals = "first";
   // 3-D points: the labeller's labelled trajectories low-passed before each
   // frame's fit (a Gaussian of this cut-off, Hz; gaps never filled): < 0
   // auto (6 Hz when the labeller's noise estimate exceeds 1 mm per axis,

@@ -276,8 +276,12 @@ std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const Triangulat
                                               const FrameRange& range, double* per_frame) {
   std::vector<Eigen::Matrix3Xd> out;
   long total = 0;
+  FrameObservations obs;  // one for the take: the rig prepared once
+  obs.SetRig(take.rig);
+  obs.set_nearest_grid(false);  // (NearestWithin only)
   for (int f = range.begin; f < range.end; ++f) {
-    out.push_back(PointPositions(TriangulateDetections(take.rig, take.detections, f, options)));
+    obs.SetFrame(take.detections, f);
+    out.push_back(PointPositions(TriangulateDetections(obs, options)));
     total += static_cast<long>(out.back().cols());
   }
   *per_frame = out.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(out.size());
@@ -367,6 +371,17 @@ std::vector<Eigen::VectorXd> LabelledPoses(const Subject& subject, const Take& t
 }
 
 // --input points by the labeller (SubjectTrackSettings::points_solver
+// Adds the labeller's time (ms, the whole take's, with the triangulation
+// that fed it on 2-D detections) to the frames' times: its start (the
+// search of its first frames) to the first frame, the rest spread evenly.
+void AddLabellerTime(double ms, const PointLabelling& labelling, TrackResult* r) {
+  if (r->frames.empty()) return;
+  const double start_ms = std::min(ms, 1000.0 * labelling.start_seconds);
+  const double each = (ms - start_ms) / static_cast<double>(r->frames.size());
+  for (FrameEstimate& e : r->frames) e.ms += each;
+  r->frames.front().ms += start_ms;
+}
+
 // "labeller"): the poses of LabelledPoses, each frame with the tracker's
 // cost and quality record on the same points, so frames.csv and
 // summary.json read as the swarm's.
@@ -383,8 +398,6 @@ TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, con
   r.markers.names = model.marker_names();
   Tracker tracker(model, take.rig, take.info.fps, options);
   BodyData data(model);
-  // The labeller's time: its start (search) on the first frame, the rest spread evenly.
-  const double start_ms = std::min(ms, 1000.0 * labelling->start_seconds);
   bool lost = false;
   for (int f = 0; f < n; ++f) {
     tracker.SetFrame(take.points[static_cast<size_t>(f)], f);
@@ -393,7 +406,6 @@ TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, con
     est.q = poses[static_cast<size_t>(f)];
     est.fitness = tracker.Cost(est.q);
     est.evaluations = 1;
-    est.ms = (ms - start_ms) / n + (f == 0 ? start_ms : 0.0);
     ForwardKinematics(model, est.q, &data);
     est.quality = AssessFrame(model, tracker.observations(), data.markers, options.quality);
     est.status = FrameStatus(est.quality, lost);
@@ -405,6 +417,7 @@ TrackResult TrackPointsByLabelling(const Subject& subject, const Take& take, con
     r.frames.push_back(std::move(est));
     if (progress) progress(f + 1, n);
   }
+  AddLabellerTime(ms, *labelling, &r);
   return r;
 }
 
@@ -491,8 +504,8 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     throw UsageError(fmt::format("--points-filter-hz must be auto, 0 or in (0, 1000] Hz, got {:g}",
                                  settings.points_filter_hz));
   }
-  if (settings.proposals != "labeller" && settings.proposals != "none") {
-    throw UsageError("--proposals must be labeller or none, got " + QuoteInput(settings.proposals));
+  if (settings.proposals != "labeller" && settings.proposals != "first" && settings.proposals != "none") {
+    throw UsageError("--proposals must be labeller, first or none, got " + QuoteInput(settings.proposals));
   }
   if (!options_in.IsValid(&error)) throw UsageError(error);
   if (!smoother.IsValid(&error)) throw UsageError(error);
@@ -553,23 +566,33 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   // 2-D detections with proposals: every frame's detections triangulated
   // (at the init's threshold scale), the points labelled over time by the
   // labeller, and its pose proposed to the tracker on each frame.
-  const bool propose = !points && settings.proposals == "labeller";
+  const bool propose = !points && settings.proposals != "none";
+  options.proposals_first = propose && settings.proposals == "first";
   std::vector<Eigen::Matrix3Xd> triangulated;
   double triangulated_per_frame = 0.0;
+  double triangulate_ms = 0.0, labeller_ms = 0.0;  // the whole take's
   if (propose) {
     TriangulationOptions to = options.auto_init.triangulation;
     const double scale = init.ok ? init.threshold_scale : 1.0;
     to.epipolar_threshold_px *= scale;
     to.reprojection_threshold_px *= scale;
+    const auto t0 = std::chrono::steady_clock::now();
     triangulated = TriangulateTake(take, to, range, &triangulated_per_frame);
+    triangulate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
       Take with_points = t;
       with_points.points = triangulated;
-      // Unfiltered: on the proposals the filter measured no better (docs/RESULTS.md).
-      double ms = 0.0;
+      // The trajectory filter as for 3-D points (auto: on noisy points) when
+      // the proposals come first: every noisy take measured better with it.
+      // After a search they stay unfiltered: there the filter measured better
+      // on two noisy takes and worse on three (docs/RESULTS.md).
+      const double proposal_filter_hz = options.proposals_first ? -1.0 : 0.0;
       const std::vector<Eigen::VectorXd> proposed =
-          LabelledPoses(in.subject, with_points, m, 0.0, &labelling, &filter_hz, &ms);
-      return TrackTake(t, m, o, p, nullptr, &proposed);
+          LabelledPoses(in.subject, with_points, m, proposal_filter_hz, &labelling, &filter_hz, &labeller_ms);
+      TrackResult r = TrackTake(t, m, o, p, nullptr, &proposed);
+      // The frames' times include the triangulation and the labeller.
+      AddLabellerTime(labeller_ms + triangulate_ms, labelling, &r);
+      return r;
     };
   }
   if (labeller) {
@@ -597,13 +620,22 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   } else {
     nlohmann::json pj = {{"mode", settings.proposals}};
     if (propose) {
-      long won = 0;
-      for (const FrameEstimate& e : report.result.frames) won += e.proposal_won ? 1 : 0;
+      long won = 0, unsearched = 0;
+      for (const FrameEstimate& e : report.result.frames) {
+        won += e.proposal_won ? 1 : 0;
+        unsearched += e.searched ? 0 : 1;
+      }
       pj["triangulated_points_per_frame"] = triangulated_per_frame;
       pj["threshold_scale"] = init.ok ? init.threshold_scale : 1.0;
       pj["starts"] = labelling.starts;
       pj["noise_estimate_mm"] = labelling.noise_mm;
       pj["frames_won"] = won;
+      pj["frames_not_searched"] = unsearched;
+      const double frames = std::max<double>(1.0, static_cast<double>(report.result.frames.size()));
+      pj["triangulate_ms_per_frame"] = triangulate_ms / frames;
+      pj["labeller_ms_per_frame"] = labeller_ms / frames;
+      pj["labeller_start_s"] = labelling.start_seconds;
+      pj["filter_hz"] = filter_hz;
     }
     report.summary["proposals"] = pj;
   }

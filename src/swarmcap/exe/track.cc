@@ -73,7 +73,7 @@ void AddTrackCommand(CLI::App& app) {
     TrackerOptions options;
     int particles = 0, iterations = 0, head_particles = 0, head_iterations = 0;
     int label_passes = kDefaultLabelPasses;
-    std::string points_solver = "labeller", proposals = "labeller", points_filter = "auto";
+    std::string points_solver = "labeller", proposals = "first", points_filter = "auto";
     bool init_no_limits = false, no_refine = false, paper = false;
     bool no_root_refine = false, sample_center = false, json = false, quiet = false, force = false;
     bool strict = false, no_reinit = false, limb_hypotheses = false, no_limb_hypotheses = false;
@@ -164,9 +164,12 @@ void AddTrackCommand(CLI::App& app) {
                       "N frames of delay) or offline (the whole take in one batch solve); its gate and kernel are "
                       "the refinement's; --paper: off unless given")
           ->capture_default_str();
-  cmd->add_option("--point-prior", o.point_prior_weight,
-                  "weight of a term asking every frame's triangulated points to be explained (0: off, the paper)")
-      ->capture_default_str();
+  CLI::Option* point_prior_option =
+      cmd->add_option("--point-prior", o.point_prior_weight,
+                      "weight of a term asking every frame's triangulated points to be explained (0: off, the paper; "
+                      "--subject on 2-D detections with --proposals first: 0 unless given, the labeller takes the "
+                      "points)")
+          ->capture_default_str();
   cmd->add_option("--noise-px", a->noise_px,
                   "detection noise (px per image axis) that the kernel, gates and triangulation thresholds follow: "
                   "auto (estimated from the take as it is tracked), a value in (0, 1000], or 0 (off: the fixed "
@@ -237,10 +240,12 @@ void AddTrackCommand(CLI::App& app) {
           ->capture_default_str();
   CLI::Option* proposals_option =
       cmd->add_option("--proposals", a->proposals,
-                      "with --subject on 2-D detections: labeller (every frame's detections triangulated, the points "
-                      "labelled over time as swarmcap label does, and that pose offered to the tracker on each "
-                      "frame, kept when it costs less) or none (the tracker alone)")
-          ->check(CLI::IsMember({"labeller", "none"}))
+                      "with --subject on 2-D detections: every frame's detections triangulated and the points "
+                      "labelled over time as swarmcap label does; first: each frame's labelled pose, refined, is "
+                      "kept without a search when the body and every limb are supported and its cost is no jump "
+                      "over the last frames' (else the frame is searched and the pose kept when it costs less); "
+                      "labeller: every frame searched, the pose kept when it costs less; none: the tracker alone")
+          ->check(CLI::IsMember({"labeller", "first", "none"}))
           ->capture_default_str();
   auto point_gate_mm = std::make_shared<double>(1000.0 * o.likelihood.point_gate_m);
   auto point_kernel_mm = std::make_shared<double>(1000.0 * o.likelihood.point_kernel_scale_m);
@@ -269,7 +274,7 @@ void AddTrackCommand(CLI::App& app) {
   AddForceFlag(cmd, &a->force);
   cmd->callback([a, smooth_option, mapping_option, subject_option, label_passes_option, input_option,
                  points_solver_option, proposals_option, point_gate_option, point_kernel_option, match_mm_option,
-                 point_gate_mm, point_kernel_mm, match_mm, points_filter_option] {
+                 point_gate_mm, point_kernel_mm, match_mm, points_filter_option, point_prior_option] {
     TrackerOptions& opt = a->options;
     const bool points = a->input == "points";
     if (points && subject_option->count() == 0) {
@@ -326,6 +331,11 @@ void AddTrackCommand(CLI::App& app) {
     if ((!with_subject || points) && label_passes_option->count() > 0) {
       throw UsageError("track: --label-passes goes with --subject on 2-D detections (not --input points)");
     }
+    if (with_subject && !points && a->proposals == "first" && point_prior_option->count() == 0) {
+      // The triangulated points reach the tracker through the labeller's
+      // proposals; the prior on them measured no better (docs/RESULTS.md).
+      opt.point_prior_weight = 0.0;
+    }
     SubjectTrackSettings settings;
     settings.label_passes = a->label_passes;
     settings.points_solver = a->points_solver;
@@ -365,9 +375,11 @@ void AddTrackCommand(CLI::App& app) {
                  opt.config, opt.seed, r.summary["median_ms"].get<double>(),
                  r.summary["evaluations_per_frame"]["mean"].get<double>());
     }
-    if (with_subject && !points && r.summary.contains("proposals") && r.summary["proposals"]["mode"] == "labeller") {
-      fmt::print("  proposals (the labeller of the triangulated points): kept on {} frames\n",
-                 r.summary["proposals"]["frames_won"].get<long>());
+    if (with_subject && !points && r.summary.contains("proposals") && r.summary["proposals"]["mode"] != "none") {
+      const nlohmann::json& pj = r.summary["proposals"];
+      fmt::print("  proposals (the labeller of the triangulated points): kept on {} frames, {} of them without a "
+                 "search\n",
+                 pj["frames_won"].get<long>(), pj["frames_not_searched"].get<long>());
     }
     if (smooth.mode != SmoothMode::kOff && r.smooth.mode != "off") {  // --input points: no smoother
       fmt::print("  smoothed ({}): cost {:.1f} -> {:.1f}, {:.2f} ms per frame\n", r.smooth.mode, r.smooth.cost_before,

@@ -38,6 +38,32 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// TrackerOptions::proposals_first on the tracker's current frame: the
+// proposal clamped, scored and refined into *est; true when it is trusted
+// without a search (the body and every limb supported, its cost at most
+// recovery_ratio x `reference` + recovery_margin, `reference` finite).
+// `data` is scratch.
+bool TrustedProposal(Tracker& tracker, const BodyModel& model, Eigen::VectorXd q, double reference,
+                     BodyData* data, FrameEstimate* est) {
+  const TrackerOptions& o = tracker.options();
+  model.ClampToLimits(&q);
+  double cost = tracker.Cost(q);
+  est->evaluations = 1;
+  if (o.refine) {
+    tracker.Refine(&q, &cost);
+    ++est->evaluations;
+  }
+  est->q = std::move(q);
+  est->fitness = cost;
+  if (!std::isfinite(reference) || !(cost <= o.recovery_ratio * reference + o.recovery_margin)) return false;
+  ForwardKinematics(model, est->q, data);
+  const FrameQuality quality = AssessFrame(model, tracker.observations(), data->markers, o.quality);
+  if (quality.lost || !quality.unsupported.empty()) return false;
+  est->proposal_won = true;
+  est->searched = false;
+  return true;
+}
+
 }  // namespace
 
 const char* TrackInputName(TrackInput input) {
@@ -93,6 +119,10 @@ bool TrackerOptions::IsValid(std::string* error) const {
   }
   if (input == TrackInput::kDetections && likelihood.type == "points") {
     return fail("the points likelihood scores 3-D points; it needs input points");
+  }
+  if (proposals_first && a->keeps_particles) {
+    return fail("proposals first skips searches: not for the algorithm '" + algorithm +
+                "', whose particle set carries between frames");
   }
   if (!FindConfigPreset(config)) {
     return fail("unknown config '" + config + "' (known: " + ConfigPresetNames() + ")");
@@ -221,6 +251,7 @@ TrackerOptions TrackerOptions::Paper(TrackerOptions base) {
   base.noise_px = 0.0;
   base.recenter = false;
   base.point_fit_proposal = false;
+  base.proposals_first = false;
   base.motion_prior_weight = 0.0;
   base.limb_hypotheses = false;
   return base;
@@ -772,26 +803,57 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
       est.held = true;
       est.ms = MsSince(t0);
     } else {
-      const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
-      SetLimbMotionFromHistory(tracker, previous, lost ? Eigen::VectorXd() : before_previous);
-      est = points ? tracker.TrackFrame(take.points[f], f, center) : tracker.TrackFrame(*dets, f, center);
-      if (may_recover && !lost && f > 0 && last_good >= 0) {
-        // The reference: the lowest cost of the last kRecoveryWindow frames.
+      // The reference of the recovery and of a trusted proposal: the lowest
+      // cost of the last kRecoveryWindow frames (+inf when there is none:
+      // lost, or only the initialisation).
+      auto reference = [&]() {
+        if (lost || f == 0 || last_good < 0) return std::numeric_limits<double>::infinity();
         // (last_good is f - 1 here: the previous frame was not lost.)
         SWARMCAP_CHECK(last_good == f - 1 && !recent.empty());
-        double reference = recent.back().init ? std::numeric_limits<double>::infinity() : recent.back().fitness;
-        for (const Recent& r : recent) {
-          if (!r.held && !r.init) reference = std::min(reference, r.fitness);
+        double r = recent.back().init ? std::numeric_limits<double>::infinity() : recent.back().fitness;
+        for (const Recent& x : recent) {
+          if (!x.held && !x.init) r = std::min(r, x.fitness);
         }
-        if (std::isfinite(reference) && est.fitness > options.recovery_ratio * reference + options.recovery_margin) {
+        return r;
+      };
+      const bool has_proposal =
+          proposals && !proposals->empty() && (*proposals)[static_cast<size_t>(f)].size() == kNumBodyParams;
+      bool trusted = false;
+      FrameEstimate tried;  // the proposal first (proposals_first), refined
+      const bool try_first = has_proposal && options.proposals_first;
+      if (try_first) {
+        const auto t0 = std::chrono::steady_clock::now();
+        set_this_frame();
+        trusted = TrustedProposal(tracker, model, (*proposals)[static_cast<size_t>(f)], reference(), &data, &tried);
+        tried.frame = f;
+        tried.ms = MsSince(t0);
+        if (trusted) est = std::move(tried);
+      }
+      if (!trusted) {
+        const double proposal_ms = tried.ms;
+        const long proposal_evaluations = tried.evaluations;
+        const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
+        SetLimbMotionFromHistory(tracker, previous, lost ? Eigen::VectorXd() : before_previous);
+        est = points ? tracker.TrackFrame(take.points[f], f, center) : tracker.TrackFrame(*dets, f, center);
+        est.ms += proposal_ms;
+        est.evaluations += proposal_evaluations;
+        const double ref = may_recover ? reference() : std::numeric_limits<double>::infinity();
+        if (std::isfinite(ref) && est.fitness > options.recovery_ratio * ref + options.recovery_margin) {
           tracker.Recover(previous, &est);
         }
-      }
-      if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
-      if (options.point_fit_proposal && !points) tracker.ProposePointFit(&est);
-      if (proposals && !proposals->empty() && (*proposals)[static_cast<size_t>(f)].size() == kNumBodyParams) {
-        // On the frame the search left set.
-        tracker.OfferProposal((*proposals)[static_cast<size_t>(f)], kLabellerProposalRatio, &est);
+        if (!lost) TryLimbHypotheses(tracker, previous, before_previous, &est);
+        if (options.point_fit_proposal && !points) tracker.ProposePointFit(&est);
+        if (try_first) {
+          // Tried already: kept when it costs less than the search's.
+          if (tried.fitness < kLabellerProposalRatio * est.fitness) {
+            est.q = std::move(tried.q);
+            est.fitness = tried.fitness;
+            est.proposal_won = true;
+          }
+        } else if (has_proposal) {
+          // On the frame the search left set.
+          tracker.OfferProposal((*proposals)[static_cast<size_t>(f)], kLabellerProposalRatio, &est);
+        }
       }
       tracker.ClearMotionPrior();  // not for the re-initialisation's searches
       if (lost && options.reinit && frames_lost % options.reinit_interval == 0) {

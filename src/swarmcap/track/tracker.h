@@ -201,6 +201,16 @@ struct TrackerOptions {
   // clamped, refined when refine is on, replaces the estimate when it costs
   // less than 0.9 x its cost (FrameEstimate::proposal_won).
   bool point_fit_proposal = false;
+  // TrackTake's proposals (track --subject on 2-D: the labeller's poses)
+  // first: on a frame with a proposal, the proposal is refined and, when
+  // it can be trusted without a search, kept, and the frame is not
+  // searched (FrameEstimate::searched false). Trusted: the body and every
+  // limb supported (quality.h) and its cost no jump over the last frames'
+  // (at most recovery_ratio x their lowest + recovery_margin, the
+  // recovery's rule). Otherwise the frame is searched and the proposal
+  // offered after, as without this. Not for the filters (their particle
+  // set carries between frames).
+  bool proposals_first = false;
   int recenter_min_points = 8;         // >= 1
   int recenter_iterations = 4;         // >= 1
   double recenter_max_pair_m = 0.15;   // > 0
@@ -337,6 +347,7 @@ struct FrameEstimate {
   int limb_hypotheses = 0;         // limbs searched again from their own prediction (limb_hypotheses.h)
   bool limb_hypothesis_won = false;  // that alternative replaced the estimate
   bool proposal_won = false;         // the frame's proposed pose (TrackTake's proposals) replaced the estimate
+  bool searched = true;              // false: the trusted proposal was kept unsearched (proposals_first)
 };
 
 // One pass of the six stages.
@@ -571,7 +582,8 @@ struct TrackStream {
 // frame's search the proposal is refined (when the options refine) and
 // kept when it costs less than the search's estimate
 // (FrameEstimate::proposal_won); the next frame's search then starts from
-// it.
+// it. With options.proposals_first the proposal is tried before the search,
+// which runs only when the proposal is not trusted.
 TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOptions& options,
                       const TrackProgress& progress = {}, const TrackStream* stream = nullptr,
                       const std::vector<Eigen::VectorXd>* proposals = nullptr);

@@ -343,6 +343,51 @@ TEST(Tracker, ProposalsReplaceTheSearchOnlyWhenTheyCostClearlyLess) {
   EXPECT_THROW(TrackTake(fx->take, *fx->model, o, {}, nullptr, &far), UsageError);
 }
 
+// TrackerOptions::proposals_first: a trusted proposal is kept without a
+// search (the truth's fit, from the third frame on: frame 0 is the
+// initialisation and frame 1 has no tracked frame to compare with); one
+// that costs a jump over the last frames is never trusted, and then every
+// pose is the plain tracker's, bit for bit, at one more evaluation a frame.
+TEST(Tracker, ProposalsFirstSkipTheSearchOnlyWhenTheProposalIsTrusted) {
+  const auto fx = MakeFixture("builtin:walk", 0.6);
+  TrackerOptions o;
+  o.refine = false;
+  o.recovery_sweeps = 0;
+  EXPECT_FALSE(o.proposals_first);
+  const TrackResult plain = TrackTake(fx->take, *fx->model, o);
+  const int n = plain.poses.size();
+  const OracleFitResult fit = FitTakeToTruth(fx->take, *fx->model);
+  o.proposals_first = true;
+  const TrackResult first = TrackTake(fx->take, *fx->model, o, {}, nullptr, &fit.poses.q);
+  for (int i = 0; i < n; ++i) {
+    const FrameEstimate& f = first.frames[static_cast<size_t>(i)];
+    EXPECT_EQ(f.searched, i < 2) << i;
+    EXPECT_EQ(f.evaluations, f.searched ? 5 * 800 + 300 + 1 : 1) << i;
+    if (!f.searched) {
+      EXPECT_TRUE(f.proposal_won) << i;
+      EXPECT_TRUE(f.q == fit.poses.q[static_cast<size_t>(i)]) << i;
+      EXPECT_EQ(f.status, "tracked") << i;
+    }
+  }
+  const double plain_mm = Evaluate(*fx->take.truth, plain.markers).mean_mm;
+  EXPECT_LT(Evaluate(*fx->take.truth, first.markers).mean_mm, 0.5 * plain_mm);
+  std::vector<Eigen::VectorXd> far(static_cast<size_t>(n), fx->model->RestPose());
+  for (Eigen::VectorXd& q : far) q[0] += 3.0;
+  const TrackResult bad = TrackTake(fx->take, *fx->model, o, {}, nullptr, &far);
+  for (int i = 0; i < n; ++i) {
+    const FrameEstimate& f = bad.frames[static_cast<size_t>(i)];
+    EXPECT_TRUE(f.searched) << i;
+    EXPECT_FALSE(f.proposal_won) << i;
+    EXPECT_EQ(f.evaluations, plain.frames[static_cast<size_t>(i)].evaluations + 1) << i;
+    EXPECT_TRUE(bad.poses.q[static_cast<size_t>(i)] == plain.poses.q[static_cast<size_t>(i)]) << i;
+  }
+  // The filters carry their particles between frames: no skipped search.
+  o.algorithm = "pf";
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("proposals first"), std::string::npos) << error;
+}
+
 // TrackerOptions::point_fit_proposal: the estimate fitted to the frame's
 // triangulated points (clean: the markers themselves) is offered after
 // the search; off (the default and --paper's) the tracking is as before.
