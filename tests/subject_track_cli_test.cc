@@ -200,7 +200,9 @@ TEST_F(SubjectTrackCliTest, TracksFromTruthAndFromTheSubjectsLabelling) {
     EXPECT_EQ(lines[0], "row,marker");
     const std::map<int, std::string> labels = ReadRowLabels(out + "/labels.csv");
     EXPECT_EQ(labels.size(), truth.size());
-    EXPECT_GT(F1(labels, truth), 0.97) << init;
+    // Clean detections: the labelled points' labels go to their detections.
+    EXPECT_TRUE(j["labels"]["from_labelled_points"].get<bool>()) << init;
+    EXPECT_GT(F1(labels, truth), 0.995) << init;
     EXPECT_TRUE(NamesMarker(ReadLines(out + "/markers.csv"), "LFHD"));
     EXPECT_TRUE(fs::exists(out + "/motion.bvh"));
     // joints.csv: the 14 joint centres of every tracked frame.

@@ -271,21 +271,74 @@ void WriteJointCentresCsv(const std::string& path, const BodyModel& model, const
 }
 
 // The triangulated points (TriangulateDetections) of the frames of
-// `range`, numbered from range.begin = 0; *per_frame: their mean count.
+// `range`, numbered from range.begin = 0; *per_frame: their mean count;
+// *supports: each point's (view, detection) pairs.
 std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const TriangulationOptions& options,
-                                              const FrameRange& range, double* per_frame) {
+                                              const FrameRange& range, double* per_frame,
+                                              std::vector<std::vector<std::vector<std::pair<int, int>>>>* supports) {
   std::vector<Eigen::Matrix3Xd> out;
+  supports->clear();
   long total = 0;
   FrameObservations obs;  // one for the take: the rig prepared once
   obs.SetRig(take.rig);
   obs.set_nearest_grid(false);  // (NearestWithin only)
   for (int f = range.begin; f < range.end; ++f) {
     obs.SetFrame(take.detections, f);
-    out.push_back(PointPositions(TriangulateDetections(obs, options)));
+    std::vector<TriangulatedPoint> points = TriangulateDetections(obs, options);
+    out.push_back(PointPositions(points));
+    supports->emplace_back();
+    for (TriangulatedPoint& p : points) supports->back().push_back(std::move(p.support));
     total += static_cast<long>(out.back().cols());
   }
   *per_frame = out.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(out.size());
   return out;
+}
+
+// The labels of the labelled triangulated points given to the detections
+// that support them (labelling: of the points of `supports`, frames from
+// first_frame; labels[frame * views + view][k], LabelDetections'): a
+// detection of a labelled point takes the point's label, and in each view
+// a label so given is taken from any other detection that had it. On clean
+// detections a point's supports are its marker's images, and the
+// labeller's labels are those of the 3-D points (F1 1.0000 there), so
+// the labels no longer depend on how well the model fits the skin (the
+// squat's back markers sit 30-55 mm off the rigid-torso fit: their
+// detections went unlabelled). Under noise the supports gather other
+// detections within the loose thresholds (F1 0.01-0.05 lower than the
+// markers' projections give), so it is for clean takes only
+// (kPointLabelsNoiseMm).
+void OverlayPointLabels(const PointLabelling& labelling,
+                        const std::vector<std::vector<std::vector<std::pair<int, int>>>>& supports, int first_frame,
+                        int views, std::vector<std::vector<int>>* labels) {
+  std::vector<int> given;  // per detection of a view: the point's label, -1 none
+  for (size_t i = 0; i < labelling.labels.size() && i < supports.size(); ++i) {
+    const std::vector<int>& point_label = labelling.labels[i];
+    const size_t f = static_cast<size_t>(first_frame) + i;
+    for (int v = 0; v < views; ++v) {
+      const size_t slot = f * static_cast<size_t>(views) + static_cast<size_t>(v);
+      if (slot >= labels->size()) return;
+      std::vector<int>& l = (*labels)[slot];
+      given.assign(l.size(), -1);
+      std::vector<char> marker_given;
+      for (size_t p = 0; p < point_label.size() && p < supports[i].size(); ++p) {
+        const int m = point_label[p];
+        if (m < 0) continue;
+        for (const auto& [view, k] : supports[i][p]) {
+          if (view != v || k < 0 || k >= static_cast<int>(l.size()) || given[static_cast<size_t>(k)] >= 0) continue;
+          given[static_cast<size_t>(k)] = m;
+          if (static_cast<int>(marker_given.size()) <= m) marker_given.resize(static_cast<size_t>(m) + 1, 0);
+          marker_given[static_cast<size_t>(m)] = 1;
+        }
+      }
+      for (size_t k = 0; k < l.size(); ++k) {
+        if (given[k] >= 0) {
+          l[k] = given[k];
+        } else if (l[k] >= 0 && l[k] < static_cast<int>(marker_given.size()) && marker_given[static_cast<size_t>(l[k])]) {
+          l[k] = -1;
+        }
+      }
+    }
+  }
 }
 
 // The labeller's poses polished by the marker fit (optim/marker_fit.h),
@@ -309,6 +362,9 @@ double PolishPriorWeight(double noise_mm) { return std::max(kPolishPriorMin, kPo
 // read 0.1 mm).
 constexpr double kAutoFilterHz = 6.0;
 constexpr double kAutoFilterNoiseMm = 1.0;
+// 2-D labels.csv from the labelled points' detections at most this much
+// labeller noise estimate (mm per axis; clean recordings read 0.1).
+constexpr double kPointLabelsNoiseMm = 1.0;
 
 double ResolveFilterHz(double filter_hz, double noise_mm) {
   if (filter_hz >= 0.0) return filter_hz;
@@ -569,6 +625,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   const bool propose = !points && settings.proposals != "none";
   options.proposals_first = propose && settings.proposals == "first";
   std::vector<Eigen::Matrix3Xd> triangulated;
+  std::vector<std::vector<std::vector<std::pair<int, int>>>> supports;  // the points' detections
   double triangulated_per_frame = 0.0;
   double triangulate_ms = 0.0, labeller_ms = 0.0;  // the whole take's
   if (propose) {
@@ -577,7 +634,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     to.epipolar_threshold_px *= scale;
     to.reprojection_threshold_px *= scale;
     const auto t0 = std::chrono::steady_clock::now();
-    triangulated = TriangulateTake(take, to, range, &triangulated_per_frame);
+    triangulated = TriangulateTake(take, to, range, &triangulated_per_frame, &supports);
     triangulate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     solver = [&](const Take& t, const BodyModel& m, const TrackerOptions& o, const TrackProgress& p) {
       Take with_points = t;
@@ -653,6 +710,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   report.summary["yup_from_take_world"] = Matrix3Json(yup);
   std::vector<std::vector<int>> labels;
   DetectionLabelOptions label_options;
+  bool point_labels = false;  // 2-D: the labelled points' labels given to their detections
   if (points) {
     report.summary["input"] = "points";
     report.summary["likelihood_points"] = {{"gate_m", options.likelihood.point_gate_m},
@@ -675,6 +733,10 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
     label_options.match_px = std::max(options.quality.match_px, report.result.noise_options.quality.match_px);
     label_options.refine_passes = label_passes;
     labels = LabelDetections(take.rig, take.detections, report.result.markers, label_options);
+    point_labels = propose && labelling.noise_mm <= kPointLabelsNoiseMm;
+    if (point_labels) {
+      OverlayPointLabels(labelling, supports, range.begin, static_cast<int>(take.rig.num_cameras()), &labels);
+    }
   }
   long labelled = 0, total = 0;
   for (const std::vector<int>& l : labels) {
@@ -687,7 +749,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   } else {
     report.summary["labels"] = {{"file", "labels.csv"},         {"match_px", label_options.match_px},
                                 {"refine_passes", label_passes}, {"labelled", labelled},
-                                {"detections", total}};
+                                {"detections", total},           {"from_labelled_points", point_labels}};
   }
   for (Eigen::Matrix3Xd& x : report.result.markers.positions) x = yup.transpose() * x;  // the take's world
   report.summary["c3d"] = {{"file", "markers.c3d"}, {"units", "mm"}};

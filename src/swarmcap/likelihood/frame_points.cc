@@ -371,6 +371,7 @@ std::vector<TriangulatedPoint> TriangulateDetections(const FrameObservations& ob
     if (reject) continue;
     for (const auto& [v, k] : c.used) taken[v][k] = true;
     out.push_back(c.point);
+    out.back().support = c.used;
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -37,6 +38,7 @@ struct TriangulatedPoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, metres
   int views = 0;                                       // views whose detection it explains
   double rms_px = 0.0;                                 // reprojection RMS over those views
+  std::vector<std::pair<int, int>> support;            // those (view, detection index), views ascending
 };
 
 // The 3-D points that the detections of `frame` agree on (see above),
