@@ -426,7 +426,6 @@ std::vector<Eigen::VectorXd> LabelledPoses(const Subject& subject, const Take& t
   return poses;
 }
 
-// --input points by the labeller (SubjectTrackSettings::points_solver
 // Adds the labeller's time (ms, the whole take's, with the triangulation
 // that fed it on 2-D detections) to the frames' times: its start (the
 // search of its first frames) to the first frame, the rest spread evenly.
@@ -438,6 +437,7 @@ void AddLabellerTime(double ms, const PointLabelling& labelling, TrackResult* r)
   r->frames.front().ms += start_ms;
 }
 
+// --input points by the labeller (SubjectTrackSettings::points_solver
 // "labeller"): the poses of LabelledPoses, each frame with the tracker's
 // cost and quality record on the same points, so frames.csv and
 // summary.json read as the swarm's.
