@@ -309,14 +309,21 @@ TEST(Tracker, WithoutRefinementThePapersTrackerStaysWithinTwoCentimetres) {
   }
 }
 
+// The defaults without the refinement and the recovery: every frame spends
+// exactly the configuration's budget (5 x 800 + 300 evaluations).
+TrackerOptions FixedBudget() {
+  TrackerOptions o;
+  o.refine = false;
+  o.recovery_sweeps = 0;
+  return o;
+}
+
 // Poses proposed from elsewhere (TrackTake's proposals): the truth's fit
 // replaces the paper's search, which cannot reach it, on most frames; a
 // pose far off never does and leaves the tracking bit for bit as it was.
 TEST(Tracker, ProposalsReplaceTheSearchOnlyWhenTheyCostClearlyLess) {
   const auto fx = MakeFixture("builtin:walk", 0.6);
-  TrackerOptions o;
-  o.refine = false;
-  o.recovery_sweeps = 0;
+  TrackerOptions o = FixedBudget();
   const TrackResult plain = TrackTake(fx->take, *fx->model, o);
   const int n = plain.poses.size();
   const OracleFitResult fit = FitTakeToTruth(fx->take, *fx->model);
@@ -350,9 +357,7 @@ TEST(Tracker, ProposalsReplaceTheSearchOnlyWhenTheyCostClearlyLess) {
 // pose is the plain tracker's, bit for bit, at one more evaluation a frame.
 TEST(Tracker, ProposalsFirstSkipTheSearchOnlyWhenTheProposalIsTrusted) {
   const auto fx = MakeFixture("builtin:walk", 0.6);
-  TrackerOptions o;
-  o.refine = false;
-  o.recovery_sweeps = 0;
+  TrackerOptions o = FixedBudget();
   EXPECT_FALSE(o.proposals_first);
   const TrackResult plain = TrackTake(fx->take, *fx->model, o);
   const int n = plain.poses.size();
@@ -393,9 +398,7 @@ TEST(Tracker, ProposalsFirstSkipTheSearchOnlyWhenTheProposalIsTrusted) {
 // the search; off (the default and --paper's) the tracking is as before.
 TEST(Tracker, ThePointFitProposalReplacesAClearlyWorseSearch) {
   const auto fx = MakeFixture("builtin:walk", 0.6);
-  TrackerOptions o;
-  o.refine = false;
-  o.recovery_sweeps = 0;
+  TrackerOptions o = FixedBudget();
   EXPECT_FALSE(o.point_fit_proposal);
   EXPECT_FALSE(TrackerOptions::Paper(TrackerOptions{}).point_fit_proposal);
   const TrackResult plain = TrackTake(fx->take, *fx->model, o);
