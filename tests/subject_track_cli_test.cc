@@ -423,6 +423,12 @@ TEST_F(SubjectTrackCliTest, BadInputIsACleanError) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["mode"], "labeller");
   EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["frames_not_searched"].get<int>(), 0);
+  // A filter keeps its particles from frame to frame: with it every frame
+  // is searched, whatever --proposals says.
+  r = RunCli(track + " --algorithm pf --frames 0:5 --quiet --json --out " + dir_ + "/filter", false);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["proposals"]["frames_not_searched"].get<int>(), 0);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["motion_model"]["point_prior_weight"].get<double>(), 1.0);
   r = RunCli(track + " --point-prior 0.5 --frames 0:20 --quiet --json --out " + dir_ + "/with_prior", false);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["motion_model"]["point_prior_weight"].get<double>(), 0.5);

@@ -623,7 +623,9 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   // (at the init's threshold scale), the points labelled over time by the
   // labeller, and its pose proposed to the tracker on each frame.
   const bool propose = !points && settings.proposals != "none";
-  options.proposals_first = propose && settings.proposals == "first";
+  // (A filter's particle set carries between frames: it searches every frame.)
+  const TrackerAlgorithm* algorithm = FindTrackerAlgorithm(options.algorithm);
+  options.proposals_first = propose && settings.proposals == "first" && algorithm && !algorithm->keeps_particles;
   std::vector<Eigen::Matrix3Xd> triangulated;
   std::vector<std::vector<std::vector<std::pair<int, int>>>> supports;  // the points' detections
   double triangulated_per_frame = 0.0;

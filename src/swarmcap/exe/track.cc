@@ -331,7 +331,9 @@ void AddTrackCommand(CLI::App& app) {
     if ((!with_subject || points) && label_passes_option->count() > 0) {
       throw UsageError("track: --label-passes goes with --subject on 2-D detections (not --input points)");
     }
-    if (with_subject && !points && a->proposals == "first" && point_prior_option->count() == 0) {
+    const TrackerAlgorithm* algorithm = FindTrackerAlgorithm(opt.algorithm);
+    if (with_subject && !points && a->proposals == "first" && point_prior_option->count() == 0 && algorithm &&
+        !algorithm->keeps_particles) {
       // The triangulated points reach the tracker through the labeller's
       // proposals; the prior on them measured no better (docs/RESULTS.md).
       opt.point_prior_weight = 0.0;
