@@ -834,7 +834,9 @@ TrackResult TrackTake(const Take& take, const BodyModel& model, const TrackerOpt
         const long proposal_evaluations = tried.evaluations;
         const Eigen::VectorXd center = lost ? previous : PredictCenter(options, model, previous, before_previous);
         SetLimbMotionFromHistory(tracker, previous, lost ? Eigen::VectorXd() : before_previous);
-        est = points ? tracker.TrackFrame(take.points[f], f, center) : tracker.TrackFrame(*dets, f, center);
+        // (The proposal's try set the frame already.)
+        est = try_first ? tracker.TrackCurrentFrame(f, center, std::chrono::steady_clock::now())
+                        : (points ? tracker.TrackFrame(take.points[f], f, center) : tracker.TrackFrame(*dets, f, center));
         est.ms += proposal_ms;
         est.evaluations += proposal_evaluations;
         const double ref = may_recover ? reference() : std::numeric_limits<double>::infinity();

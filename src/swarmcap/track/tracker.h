@@ -410,6 +410,9 @@ class Tracker {
   // timed: the tracker's step.
   FrameEstimate TrackFrame(const Detections& detections, int frame, const Eigen::VectorXd& previous);
   FrameEstimate TrackFrame(const Eigen::Matrix3Xd& points, int frame, const Eigen::VectorXd& previous);
+  // The same step on the frame the last SetFrame set (its ms from t0).
+  FrameEstimate TrackCurrentFrame(int frame, const Eigen::VectorXd& previous,
+                                  std::chrono::steady_clock::time_point t0);
 
   // An extra cost term for the automatic initialisation (init.h): every
   // point of `points` (3 x P, world, metres) should be explained by a model
@@ -477,9 +480,6 @@ class Tracker {
     Eigen::VectorXd lower, upper;  // empty when the model has no limits
   };
   class StageObjective;
-  // TrackFrame after SetFrame.
-  FrameEstimate TrackCurrentFrame(int frame, const Eigen::VectorXd& previous,
-                                  std::chrono::steady_clock::time_point t0);
 
   const BodyModel& model_;
   const Rig& rig_;
