@@ -270,12 +270,16 @@ void WriteJointCentresCsv(const std::string& path, const BodyModel& model, const
   WriteNamedMarkerCsv(path, joints);
 }
 
+// Each triangulated point of each frame: the (view, detection) pairs that
+// support it (TriangulatedPoint::support).
+using FrameSupports = std::vector<std::vector<std::pair<int, int>>>;
+
 // The triangulated points (TriangulateDetections) of the frames of
 // `range`, numbered from range.begin = 0; *per_frame: their mean count;
 // *supports: each point's (view, detection) pairs.
 std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const TriangulationOptions& options,
                                               const FrameRange& range, double* per_frame,
-                                              std::vector<std::vector<std::vector<std::pair<int, int>>>>* supports) {
+                                              std::vector<FrameSupports>* supports) {
   std::vector<Eigen::Matrix3Xd> out;
   supports->clear();
   long total = 0;
@@ -308,7 +312,7 @@ std::vector<Eigen::Matrix3Xd> TriangulateTake(const Take& take, const Triangulat
 // markers' projections give), so it is for clean takes only
 // (kPointLabelsNoiseMm).
 void OverlayPointLabels(const PointLabelling& labelling,
-                        const std::vector<std::vector<std::vector<std::pair<int, int>>>>& supports, int first_frame,
+                        const std::vector<FrameSupports>& supports, int first_frame,
                         int views, std::vector<std::vector<int>>* labels) {
   std::vector<int> given;  // per detection of a view: the point's label, -1 none
   for (size_t i = 0; i < labelling.labels.size() && i < supports.size(); ++i) {
@@ -627,7 +631,7 @@ TrackReport TrackSubjectToFolder(const std::string& take_dir, const std::string&
   const TrackerAlgorithm* algorithm = FindTrackerAlgorithm(options.algorithm);
   options.proposals_first = propose && settings.proposals == "first" && algorithm && !algorithm->keeps_particles;
   std::vector<Eigen::Matrix3Xd> triangulated;
-  std::vector<std::vector<std::vector<std::pair<int, int>>>> supports;  // the points' detections
+  std::vector<FrameSupports> supports;  // the points' detections
   double triangulated_per_frame = 0.0;
   double triangulate_ms = 0.0, labeller_ms = 0.0;  // the whole take's
   if (propose) {
